@@ -1,0 +1,160 @@
+"""Helical gear pair geometry (paper, Table 1) and the quantities derived from it.
+
+All lengths in metres and angles in radians inside; the constructor
+:meth:`GearGeometry.from_table` takes the engineering units of Table 1
+(mm, degrees) and converts them once.
+
+The plane of action is laid flat as a rectangle: ``x`` runs along the line of
+action (transverse plane) from the start of the path of contact A, over the
+length ``path_length = eps_alpha * p_bt``; ``y`` runs across the face width
+``b``. A contact line is a straight segment inclined at the base helix angle
+``beta_b`` to the axial direction, so it spans ``b * tan(beta_b)`` in ``x``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..errors import ParameterError, check_range
+
+
+@dataclass(frozen=True)
+class GearGeometry:
+    """Geometry of a helical pair; the pinion (1) drives the gear (2).
+
+    Parameters are SI. ``eps_alpha`` is taken as given (Table 1 gives 1.652;
+    standard full-depth addenda would give about 1.49), and the path of
+    contact is placed about the pitch point in the proportion that standard
+    addenda give to approach and recess.
+    """
+
+    teeth_pinion: int
+    teeth_gear: int
+    normal_module: float          # m
+    normal_pressure_angle: float  # rad
+    helix_angle: float            # rad, at the pitch circle
+    face_width: float             # m
+    eps_alpha: float              # transverse contact ratio
+    mass_pinion: float            # kg
+    mass_gear: float              # kg
+    # derived, filled in __post_init__
+    transverse_pressure_angle: float = field(init=False)
+    base_helix_angle: float = field(init=False)
+    pitch_radius_pinion: float = field(init=False)
+    pitch_radius_gear: float = field(init=False)
+    base_radius_pinion: float = field(init=False)
+    base_radius_gear: float = field(init=False)
+    base_pitch: float = field(init=False)           # transverse, p_bt
+    eps_beta: float = field(init=False)
+    path_length: float = field(init=False)          # eps_alpha * p_bt
+    line_span: float = field(init=False)            # b tan(beta_b), x-extent of a line
+    rho1_start: float = field(init=False)           # T1 -> A along the line of action
+    line_of_action_length: float = field(init=False)  # T1T2
+
+    def __post_init__(self):
+        check_range("teeth_pinion", self.teeth_pinion, 5, 1000, integer=True)
+        check_range("teeth_gear", self.teeth_gear, 5, 1000, integer=True)
+        check_range("normal_module [m]", self.normal_module, 0.0, 0.1, low_open=True)
+        check_range("normal_pressure_angle [rad]", self.normal_pressure_angle,
+                    math.radians(10), math.radians(35))
+        check_range("helix_angle [rad]", self.helix_angle, 0.0, math.radians(45),
+                    low_open=True)
+        check_range("face_width [m]", self.face_width, 0.0, 1.0, low_open=True)
+        check_range("eps_alpha", self.eps_alpha, 1.0, 3.0)
+        check_range("mass_pinion [kg]", self.mass_pinion, 0.0, None, low_open=True)
+        check_range("mass_gear [kg]", self.mass_gear, 0.0, None, low_open=True)
+
+        s = object.__setattr__
+        z1, z2, mn = int(self.teeth_pinion), int(self.teeth_gear), self.normal_module
+        beta = self.helix_angle
+        at = math.atan(math.tan(self.normal_pressure_angle) / math.cos(beta))
+        bb = math.atan(math.tan(beta) * math.cos(at))
+        r1 = mn * z1 / (2 * math.cos(beta))
+        r2 = mn * z2 / (2 * math.cos(beta))
+        rb1, rb2 = r1 * math.cos(at), r2 * math.cos(at)
+        pbt = 2 * math.pi * rb1 / z1
+        s(self, "transverse_pressure_angle", at)
+        s(self, "base_helix_angle", bb)
+        s(self, "pitch_radius_pinion", r1)
+        s(self, "pitch_radius_gear", r2)
+        s(self, "base_radius_pinion", rb1)
+        s(self, "base_radius_gear", rb2)
+        s(self, "base_pitch", pbt)
+        s(self, "eps_beta", self.face_width * math.sin(beta) / (math.pi * mn))
+        s(self, "path_length", self.eps_alpha * pbt)
+        s(self, "line_span", self.face_width * math.tan(bb))
+        t1t2 = (rb1 + rb2) * math.tan(at)
+        s(self, "line_of_action_length", t1t2)
+        # Standard addenda (h_a = m_n): the gear tip starts contact (approach),
+        # the pinion tip ends it (recess). Scale both to the given eps_alpha.
+        g_app = math.sqrt((r2 + mn) ** 2 - rb2 ** 2) - rb2 * math.tan(at)
+        g_rec = math.sqrt((r1 + mn) ** 2 - rb1 ** 2) - rb1 * math.tan(at)
+        scale = self.path_length / (g_app + g_rec)
+        rho1_a = rb1 * math.tan(at) - g_app * scale
+        s(self, "rho1_start", rho1_a)
+        if rho1_a <= 0 or rho1_a + self.path_length >= t1t2:
+            raise ParameterError(
+                "eps_alpha", self.eps_alpha,
+                "the path of contact would leave the line of action T1T2 "
+                f"({t1t2 * 1e3:.3f} mm); choose a smaller contact ratio")
+
+    @classmethod
+    def from_table(cls, *, teeth_pinion, teeth_gear, normal_module_mm,
+                   normal_pressure_angle_deg, helix_angle_deg, face_width_mm,
+                   eps_alpha, mass_pinion_kg, mass_gear_kg) -> "GearGeometry":
+        """Build from Table 1 units (mm, degrees, kg)."""
+        for name, v in (("normal_module_mm", normal_module_mm),
+                        ("face_width_mm", face_width_mm)):
+            check_range(name, v, 0.0, None, low_open=True)
+        return cls(
+            teeth_pinion=int(check_range("teeth_pinion", teeth_pinion, 5, 1000, integer=True)),
+            teeth_gear=int(check_range("teeth_gear", teeth_gear, 5, 1000, integer=True)),
+            normal_module=float(normal_module_mm) * 1e-3,
+            normal_pressure_angle=math.radians(
+                check_range("normal_pressure_angle_deg", normal_pressure_angle_deg, 10, 35)),
+            helix_angle=math.radians(
+                check_range("helix_angle_deg", helix_angle_deg, 0, 45, low_open=True)),
+            face_width=float(face_width_mm) * 1e-3,
+            eps_alpha=eps_alpha,
+            mass_pinion=mass_pinion_kg,
+            mass_gear=mass_gear_kg,
+        )
+
+    # --- quantities used by the model -------------------------------------------
+    @property
+    def ratio(self) -> float:
+        """Gear speed over pinion speed, z1/z2 (> 1 here: the box speeds up)."""
+        return self.teeth_pinion / self.teeth_gear
+
+    @property
+    def mean_contact_length(self) -> float:
+        """Mean total contact-line length, b * eps_alpha / cos(beta_b)."""
+        return self.face_width * self.eps_alpha / math.cos(self.base_helix_angle)
+
+    @property
+    def pitch_point_x(self) -> float:
+        """Position of the pitch point on the path of contact, from A."""
+        return self.base_radius_pinion * math.tan(self.transverse_pressure_angle) - self.rho1_start
+
+    def inertia_pinion(self) -> float:
+        """Solid-disc polar inertia on the pitch radius, kg m^2."""
+        return 0.5 * self.mass_pinion * self.pitch_radius_pinion ** 2
+
+    def inertia_gear(self) -> float:
+        """Solid-disc polar inertia on the pitch radius, kg m^2."""
+        return 0.5 * self.mass_gear * self.pitch_radius_gear ** 2
+
+    def summary(self) -> dict:
+        """Derived quantities in engineering units, for reports and the study table."""
+        return {
+            "transverse_pressure_angle_deg": math.degrees(self.transverse_pressure_angle),
+            "base_helix_angle_deg": math.degrees(self.base_helix_angle),
+            "base_radius_pinion_mm": self.base_radius_pinion * 1e3,
+            "base_radius_gear_mm": self.base_radius_gear * 1e3,
+            "base_pitch_mm": self.base_pitch * 1e3,
+            "eps_alpha": self.eps_alpha,
+            "eps_beta": self.eps_beta,
+            "mean_contact_length_mm": self.mean_contact_length * 1e3,
+            "pitch_point_from_start_mm": self.pitch_point_x * 1e3,
+        }

@@ -1,0 +1,178 @@
+"""Compiled fixed-step integrator of the 10-DOF model (numba).
+
+State: ``y[0:10]`` displacements, ``y[10:20]`` velocities, in the order
+:data:`DOF` below. Rotations are *deviations from nominal rotation*
+(theta - Omega t), so hours of simulation keep full precision; the nominal
+pinion angle is carried separately as a wrapped fraction of a revolution.
+
+Equations (paper, (5)-(14)), in the consistent helical formulation that the
+physics notes recommend; departures from the printing:
+
+* (7), (8) print k1 for the gear-load shaft: it is k2 (and c2).
+* (11), (12) print ``z_p - z_p``: it is ``z_p - z_g``.
+* (9)-(12) project the mesh force inconsistently (y with cos(beta_b) of the
+  transverse deflection only, z with sin(beta_b) of a mix, torques with no
+  projection). Here the normal deflection is
+  ``delta = cos(beta_b)(rb1 th_p - rb2 th_g + y_p - y_g) + sin(beta_b)(z_p - z_g)``,
+  ``F_n = K_m delta + C_m delta_dot`` acts along the tooth normal, and its
+  components are ``cos(beta_b) F_n`` (y and the torques ``rb cos(beta_b) F_n``)
+  and ``sin(beta_b) F_n`` (axial z): one symmetric stiffness matrix.
+* The motor torque is a PI speed controller (a test rig's drive) rather than a
+  constant M_m, so the mean speed holds although friction takes power out;
+  its bandwidth is far below the shaft rate, so it does not touch the mesh
+  dynamics. (7)/(8)'s constant load torque T_L brakes the output.
+* Friction (13), (14) and the friction torques act with the tables of
+  :mod:`.mesh`: F_f = F_n phi_f on the pinion along +x, the opposite on the
+  gear; torques F_n phi_p and F_n phi_g. With friction off, x stays exactly 0.
+* C_m(t) = (C_m0 / K_m0) K_m(t): the mesh damping follows the stiffness, so a
+  missing tooth takes its damping with it (the paper's "varying C_m(t)").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+DOF = ("motor", "pinion", "gear", "load", "x_p", "x_g", "y_p", "y_g", "z_p", "z_g")
+
+# indices into the parameter vector P
+(P_IM, P_IP, P_IG, P_IL, P_MP, P_MG,   # reciprocals: 1/I, 1/m
+ P_K1, P_C1, P_K2, P_C2,
+ P_KX1, P_CX1, P_KX2, P_CX2, P_KY1, P_CY1, P_KY2, P_CY2, P_KZ1, P_CZ1, P_KZ2, P_CZ2,
+ P_RB1, P_RB2, P_CB, P_SB, P_CMR,
+ P_M0, P_TL, P_KP, P_KI, P_NPAR) = range(32)
+
+#: ground-truth columns the kernel writes per sample
+TRUTH_COLUMNS = ("pinion_angle", "gear_angle", "pinion_speed_dev", "gear_speed_dev",
+                 "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
+#: acceleration columns (m/s^2)
+ACC_COLUMNS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
+_ACC_DOF = (4, 6, 8, 5, 7, 9)
+
+TWO_PI = 2.0 * math.pi
+
+
+INV_TWO_PI = 1.0 / TWO_PI
+
+
+@njit(cache=True, inline="always")
+def _lookup(table, n_tab, frac, dev_angle):
+    """Linear interpolation of the (N, 4) table at a pinion angle.
+
+    ``frac`` is the nominal angle in revolutions; ``dev_angle`` [rad] the
+    deviation from it. Any real angle is wrapped onto the table.
+    """
+    u = (frac + dev_angle * INV_TWO_PI) * n_tab
+    if u < 0.0 or u >= n_tab:
+        u -= math.floor(u / n_tab) * n_tab
+    i = int(u)
+    if i >= n_tab:
+        i = 0
+        u = 0.0
+    f = u - i
+    j = i + 1
+    if j >= n_tab:
+        j = 0
+    g = 1.0 - f
+    return (table[i, 0] * g + table[j, 0] * f, table[i, 1] * g + table[j, 1] * f,
+            table[i, 2] * g + table[j, 2] * f, table[i, 3] * g + table[j, 3] * f)
+
+
+@njit(cache=True, inline="always")
+def _rhs(y, dy, frac, P, table, n_tab):
+    """dy = f(y); returns (F_n, K_m, F_f, delta).
+
+    P holds the reciprocal masses and inertias (see :data:`P_IM`...), so the
+    right-hand side multiplies instead of dividing.
+    """
+    tm, tp, tg, tl = y[0], y[1], y[2], y[3]
+    xp, xg, yp, yg, zp, zg = y[4], y[5], y[6], y[7], y[8], y[9]
+    wm, wp, wg, wl = y[10], y[11], y[12], y[13]
+    vxp, vxg, vyp, vyg, vzp, vzg = y[14], y[15], y[16], y[17], y[18], y[19]
+    rb1, rb2, cb, sb = P[P_RB1], P[P_RB2], P[P_CB], P[P_SB]
+
+    km, phf, php, phg = _lookup(table, n_tab, frac, tp)
+    delta = cb * (rb1 * tp - rb2 * tg + yp - yg) + sb * (zp - zg)
+    ddelta = cb * (rb1 * wp - rb2 * wg + vyp - vyg) + sb * (vzp - vzg)
+    fn = km * delta + P[P_CMR] * km * ddelta
+    ff = fn * phf
+
+    s1 = P[P_K1] * (tm - tp) + P[P_C1] * (wm - wp)
+    s2 = P[P_K2] * (tg - tl) + P[P_C2] * (wg - wl)
+    motor = P[P_M0] - P[P_KP] * wm - P[P_KI] * tm
+    ft = cb * fn
+    fz = sb * fn
+
+    for k in range(10):
+        dy[k] = y[10 + k]
+    dy[10] = (motor - s1) * P[P_IM]
+    dy[11] = (s1 - rb1 * ft + fn * php) * P[P_IP]
+    dy[12] = (rb2 * ft + fn * phg - s2) * P[P_IG]
+    dy[13] = (s2 - P[P_TL]) * P[P_IL]
+    dy[14] = (ff - P[P_KX1] * xp - P[P_CX1] * vxp) * P[P_MP]
+    dy[15] = (-ff - P[P_KX2] * xg - P[P_CX2] * vxg) * P[P_MG]
+    dy[16] = (-ft - P[P_KY1] * yp - P[P_CY1] * vyp) * P[P_MP]
+    dy[17] = (ft - P[P_KY2] * yg - P[P_CY2] * vyg) * P[P_MG]
+    dy[18] = (-fz - P[P_KZ1] * zp - P[P_CZ1] * vzp) * P[P_MP]
+    dy[19] = (fz - P[P_KZ2] * zg - P[P_CZ2] * vzg) * P[P_MG]
+    return fn, km, ff, delta
+
+
+@njit(cache=True, fastmath=True)
+def advance(y, clock, n_samples, substeps, h, dphase, ratio, P, table, acc_out,
+            truth_out):
+    """Integrate ``n_samples`` output samples in place (classical RK4).
+
+    y: (20,) state, updated. clock: (2,) wrapped nominal angles of pinion and
+    gear as fractions of a revolution, updated. h: substep [s]; dphase: nominal
+    pinion revolutions per substep; ratio: gear/pinion speed ratio.
+    acc_out (n, 6) and truth_out (n, 8) receive the values *at* each sample
+    time, i.e. before the step that leaves it.
+    """
+    n_tab = table.shape[0]
+    k1 = np.empty(20)
+    k2 = np.empty(20)
+    k3 = np.empty(20)
+    k4 = np.empty(20)
+    yt = np.empty(20)
+    half = 0.5 * h
+    frac = clock[0]
+    gfrac = clock[1]
+    gphase = dphase * ratio
+    for s in range(n_samples):
+        for sub in range(substeps):
+            fn, km, ff, delta = _rhs(y, k1, frac, P, table, n_tab)
+            if sub == 0:
+                for c in range(6):
+                    acc_out[s, c] = k1[10 + _ACC_DOF[c]]
+                a = frac + y[1] / TWO_PI
+                truth_out[s, 0] = (a - math.floor(a)) * TWO_PI
+                a = gfrac + y[2] / TWO_PI
+                truth_out[s, 1] = (a - math.floor(a)) * TWO_PI
+                truth_out[s, 2] = y[11]
+                truth_out[s, 3] = y[12]
+                truth_out[s, 4] = fn
+                truth_out[s, 5] = P[P_RB1] * y[1] - P[P_RB2] * y[2]
+                truth_out[s, 6] = km
+                truth_out[s, 7] = ff
+            for k in range(20):
+                yt[k] = y[k] + half * k1[k]
+            _rhs(yt, k2, frac + 0.5 * dphase, P, table, n_tab)
+            for k in range(20):
+                yt[k] = y[k] + half * k2[k]
+            _rhs(yt, k3, frac + 0.5 * dphase, P, table, n_tab)
+            for k in range(20):
+                yt[k] = y[k] + h * k3[k]
+            _rhs(yt, k4, frac + dphase, P, table, n_tab)
+            for k in range(20):
+                y[k] += h / 6.0 * (k1[k] + 2.0 * (k2[k] + k3[k]) + k4[k])
+            frac += dphase
+            if frac >= 1.0:
+                frac -= 1.0
+            gfrac += gphase
+            if gfrac >= 1.0:
+                gfrac -= 1.0
+    clock[0] = frac
+    clock[1] = gfrac

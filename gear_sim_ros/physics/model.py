@@ -1,0 +1,270 @@
+"""Model parameters, operating condition, and the assembled parameter vector.
+
+:class:`ModelParams` holds what is fixed for one simulator (geometry, the
+stiffness, damping and inertia values the paper leaves open, the sampling);
+:class:`Condition` holds what may change between two blocks (friction model,
+broken tooth and severity, speed, load, lubricant, sensor noise). Both are SI
+inside; the constructors from configuration take engineering units at the
+edge (``speed_rpm``, ``viscosity_mpas``...).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+from ..errors import ParameterError, check_range
+from . import kernel as K
+from .friction import Lubricant, check_friction_model
+from .geometry import GearGeometry
+
+RPM = 2.0 * math.pi / 60.0
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Everything fixed for one simulator instance (SI units)."""
+
+    geometry: GearGeometry
+    k0: float = 1.07e10                    # N/m^2, stiffness per contact-line length
+    mesh_damping_ratio: float = 0.05
+    bearing_stiffness_pinion: tuple = (1e8, 1e8, 1e8)   # N/m, x (OLOA), y (LOA), z (axial)
+    bearing_stiffness_gear: tuple = (1e8, 1e8, 1e8)
+    bearing_damping_ratio: float = 0.05
+    shaft_stiffness_motor: float = 1e5     # N m/rad, k1 (motor-pinion)
+    shaft_stiffness_load: float = 1e5      # N m/rad, k2 (gear-load)
+    shaft_damping_ratio: float = 0.02
+    inertia_motor: float = 3e-3            # kg m^2
+    inertia_load: float = 2e-3             # kg m^2
+    inertia_pinion: float | None = None    # None: solid disc on the pitch radius
+    inertia_gear: float | None = None
+    speed_control_bandwidth_hz: float = 2.0
+    sample_rate: float = 51200.0           # Hz
+    substeps: int = 4                      # RK4 steps per output sample
+    table_per_mesh: int = 256              # table points per mesh period
+
+    def __post_init__(self):
+        check_range("k0 [N/m^2]", self.k0, 1e7, 1e13)
+        check_range("mesh_damping_ratio", self.mesh_damping_ratio, 0.0, 1.0)
+        for name in ("bearing_stiffness_pinion", "bearing_stiffness_gear"):
+            v = getattr(self, name)
+            if len(v) != 3:
+                raise ParameterError(name, v, "three values (x, y, z) in N/m are needed")
+            for axis, k in zip("xyz", v):
+                check_range(f"{name}.{axis} [N/m]", k, 1e5, 1e12)
+        check_range("bearing_damping_ratio", self.bearing_damping_ratio, 0.0, 1.0)
+        check_range("shaft_stiffness_motor [N m/rad]", self.shaft_stiffness_motor, 10.0, 1e9)
+        check_range("shaft_stiffness_load [N m/rad]", self.shaft_stiffness_load, 10.0, 1e9)
+        check_range("shaft_damping_ratio", self.shaft_damping_ratio, 0.0, 1.0)
+        check_range("inertia_motor [kg m^2]", self.inertia_motor, 1e-6, 100.0)
+        check_range("inertia_load [kg m^2]", self.inertia_load, 1e-6, 100.0)
+        for name in ("inertia_pinion", "inertia_gear"):
+            if getattr(self, name) is not None:
+                check_range(f"{name} [kg m^2]", getattr(self, name), 1e-7, 100.0)
+        check_range("speed_control_bandwidth_hz", self.speed_control_bandwidth_hz, 0.01, 50.0)
+        check_range("sample_rate [Hz]", self.sample_rate, 1000.0, 1e6)
+        check_range("substeps", self.substeps, 1, 64, integer=True)
+        check_range("table_per_mesh", self.table_per_mesh, 8, 4096, integer=True)
+
+    @property
+    def ip(self) -> float:
+        return self.inertia_pinion if self.inertia_pinion is not None \
+            else self.geometry.inertia_pinion()
+
+    @property
+    def ig(self) -> float:
+        return self.inertia_gear if self.inertia_gear is not None \
+            else self.geometry.inertia_gear()
+
+    @property
+    def step(self) -> float:
+        """Integrator step h [s]."""
+        return 1.0 / (self.sample_rate * self.substeps)
+
+    def with_(self, **changes) -> "ModelParams":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Condition:
+    """Operating condition; any field may change between two blocks."""
+
+    friction_model: str = "ehl"
+    broken_tooth: int = 0
+    severity: float = 0.0                 # fraction of the face width broken, 0..1
+    speed: float = 1500 * RPM             # pinion (input) speed, rad/s
+    load_torque: float = 20.0             # brake torque on the output shaft, N m
+    viscosity: float = 0.05               # inlet dynamic viscosity, Pa s
+    roughness: float = 0.5e-6             # composite RMS roughness, m
+    coulomb_mu: float | None = None       # None: mean EHL mu (the paper's choice)
+    sensor_noise: float = 0.0             # white noise RMS added to each acceleration, m/s^2
+
+    #: allowed ranges, in SI, for messages and for ROS parameter descriptors
+    RANGES = {
+        "severity": (0.0, 1.0),
+        "speed": (10 * RPM, 6000 * RPM),
+        "load_torque": (0.5, 500.0),
+        "viscosity": (1e-3, 2.0),
+        "roughness": (0.0, 3e-6),
+        "coulomb_mu": (0.0, 0.5),
+        "sensor_noise": (0.0, 1e4),
+    }
+
+    def __post_init__(self):
+        check_friction_model(self.friction_model)
+        if isinstance(self.broken_tooth, bool):
+            raise ParameterError("broken_tooth", self.broken_tooth, "an integer is needed")
+        for name, (lo, hi) in self.RANGES.items():
+            v = getattr(self, name)
+            if v is not None:
+                check_range(name, v, lo, hi)
+
+    def check_for(self, geom: GearGeometry) -> "Condition":
+        check_range("broken_tooth", self.broken_tooth, 0, geom.teeth_pinion - 1, integer=True)
+        return self
+
+    @property
+    def lubricant(self) -> Lubricant:
+        return Lubricant(viscosity=self.viscosity, roughness=self.roughness)
+
+    def describe(self) -> dict:
+        """Engineering-unit view (the labels a recording carries)."""
+        return {
+            "friction_model": self.friction_model,
+            "broken_tooth": int(self.broken_tooth),
+            "severity": float(self.severity),
+            "speed_rpm": self.speed / RPM,
+            "load_torque_nm": self.load_torque,
+            "viscosity_mpas": self.viscosity * 1e3,
+            "roughness_um": self.roughness * 1e6,
+            "coulomb_mu": self.coulomb_mu,
+            "sensor_noise": self.sensor_noise,
+        }
+
+    @classmethod
+    def from_engineering(cls, *, friction_model="ehl", broken_tooth=0, severity=0.0,
+                         speed_rpm=1500.0, load_torque_nm=20.0, viscosity_mpas=50.0,
+                         roughness_um=0.5, coulomb_mu=None, sensor_noise=0.0) -> "Condition":
+        # check units at the edge so the message names the user's own unit
+        lo, hi = cls.RANGES["speed"]
+        check_range("speed_rpm", speed_rpm, lo / RPM, hi / RPM)
+        lo, hi = cls.RANGES["viscosity"]
+        check_range("viscosity_mpas", viscosity_mpas, lo * 1e3, hi * 1e3)
+        lo, hi = cls.RANGES["roughness"]
+        check_range("roughness_um", roughness_um, lo * 1e6, hi * 1e6)
+        if coulomb_mu is not None and float(coulomb_mu) < 0:
+            coulomb_mu = None       # a negative value in a parameter file means "derive it"
+        return cls(friction_model=friction_model, broken_tooth=broken_tooth,
+                   severity=severity, speed=float(speed_rpm) * RPM,
+                   load_torque=load_torque_nm, viscosity=float(viscosity_mpas) * 1e-3,
+                   roughness=float(roughness_um) * 1e-6, coulomb_mu=coulomb_mu,
+                   sensor_noise=sensor_noise)
+
+    def with_(self, **changes) -> "Condition":
+        return replace(self, **changes)
+
+
+def motor_torque_nominal(params: ModelParams, cond: Condition) -> float:
+    """Feed-forward motor torque that balances the load torque (power balance), N m."""
+    return cond.load_torque * params.geometry.ratio
+
+
+def nominal_normal_load(params: ModelParams, cond: Condition) -> float:
+    """Nominal normal mesh force F_n0 = M0 / (rb1 cos beta_b), N."""
+    g = params.geometry
+    return motor_torque_nominal(params, cond) / (g.base_radius_pinion
+                                                 * math.cos(g.base_helix_angle))
+
+
+def equivalent_mesh_mass(params: ModelParams) -> float:
+    """m_e = I1 I2 / (I1 rb2^2 + I2 rb1^2), kg."""
+    g = params.geometry
+    ip, ig = params.ip, params.ig
+    return ip * ig / (ip * g.base_radius_gear ** 2 + ig * g.base_radius_pinion ** 2)
+
+
+def parameter_vector(params: ModelParams, cond: Condition, mean_stiffness: float) -> np.ndarray:
+    """The kernel's parameter vector P for this model and condition."""
+    g = params.geometry
+    P = np.zeros(K.P_NPAR)
+    im, ip, ig, il = params.inertia_motor, params.ip, params.ig, params.inertia_load
+    P[K.P_IM], P[K.P_IP], P[K.P_IG], P[K.P_IL] = im, ip, ig, il
+    P[K.P_MP], P[K.P_MG] = g.mass_pinion, g.mass_gear
+    zs = params.shaft_damping_ratio
+    k1, k2 = params.shaft_stiffness_motor, params.shaft_stiffness_load
+    P[K.P_K1], P[K.P_C1] = k1, 2 * zs * math.sqrt(k1 * im * ip / (im + ip))
+    P[K.P_K2], P[K.P_C2] = k2, 2 * zs * math.sqrt(k2 * ig * il / (ig + il))
+    zb = params.bearing_damping_ratio
+    for (ik, ic, m, k) in (
+            (K.P_KX1, K.P_CX1, g.mass_pinion, params.bearing_stiffness_pinion[0]),
+            (K.P_KY1, K.P_CY1, g.mass_pinion, params.bearing_stiffness_pinion[1]),
+            (K.P_KZ1, K.P_CZ1, g.mass_pinion, params.bearing_stiffness_pinion[2]),
+            (K.P_KX2, K.P_CX2, g.mass_gear, params.bearing_stiffness_gear[0]),
+            (K.P_KY2, K.P_CY2, g.mass_gear, params.bearing_stiffness_gear[1]),
+            (K.P_KZ2, K.P_CZ2, g.mass_gear, params.bearing_stiffness_gear[2])):
+        P[ik], P[ic] = k, 2 * zb * math.sqrt(k * m)
+    # the kernel multiplies by reciprocal inertias and masses
+    for i in (K.P_IM, K.P_IP, K.P_IG, K.P_IL, K.P_MP, K.P_MG):
+        P[i] = 1.0 / P[i]
+    P[K.P_RB1], P[K.P_RB2] = g.base_radius_pinion, g.base_radius_gear
+    P[K.P_CB], P[K.P_SB] = math.cos(g.base_helix_angle), math.sin(g.base_helix_angle)
+    cm = 2 * params.mesh_damping_ratio * math.sqrt(mean_stiffness * equivalent_mesh_mass(params))
+    P[K.P_CMR] = cm / mean_stiffness
+    P[K.P_M0] = motor_torque_nominal(params, cond)
+    P[K.P_TL] = cond.load_torque
+    # PI speed controller on the motor, tuned on the rigid inertia seen by the
+    # motor (damping ratio 0.7 at the chosen bandwidth)
+    r = g.ratio
+    j_eq = im + ip + (ig + il) * r * r
+    wc = 2 * math.pi * params.speed_control_bandwidth_hz
+    P[K.P_KP] = 2 * 0.7 * wc * j_eq
+    P[K.P_KI] = wc * wc * j_eq
+    return P
+
+
+def linearised_system(P: np.ndarray, mean_row: np.ndarray):
+    """State matrix A and constant term a0 of y' = A y + a0 with the table held at
+    ``mean_row`` (the mean of each table column). Exact: the model is linear in
+    the state once the table is frozen."""
+    table = np.ascontiguousarray(mean_row.reshape(1, 4))
+    y = np.zeros(20)
+    dy0 = np.empty(20)
+    K._rhs(y, dy0, 0.0, P, table, 1)
+    A = np.empty((20, 20))
+    dy = np.empty(20)
+    for k in range(20):
+        y[:] = 0.0
+        y[k] = 1.0
+        K._rhs(y, dy, 0.0, P, table, 1)
+        A[:, k] = dy - dy0
+    return A, dy0.copy()
+
+
+def static_equilibrium(P: np.ndarray, mean_row: np.ndarray) -> np.ndarray:
+    """State at rest under the mean mesh (velocities zero): the initial condition."""
+    A, a0 = linearised_system(P, mean_row)
+    # velocities are zero; the accelerations A[10:, :10] q + a0[10:] must vanish
+    q = np.linalg.solve(A[10:, :10], -a0[10:])
+    y = np.zeros(20)
+    y[:10] = q
+    return y
+
+
+def natural_frequencies(P: np.ndarray, mean_row: np.ndarray) -> np.ndarray:
+    """Damped natural frequencies [Hz] of the mean system, ascending."""
+    A, _ = linearised_system(P, mean_row)
+    ev = np.linalg.eigvals(A)
+    f = np.abs(ev.imag) / (2 * math.pi)
+    return np.sort(np.unique(np.round(f[f > 0], 6)))
+
+
+def spectral_radius(P: np.ndarray, mean_row: np.ndarray) -> float:
+    """Largest |eigenvalue| of the mean system [rad/s] (what limits an explicit step)."""
+    A, _ = linearised_system(P, mean_row)
+    return float(np.max(np.abs(np.linalg.eigvals(A))))
+
+
+def as_dict(obj) -> dict:
+    return asdict(obj)

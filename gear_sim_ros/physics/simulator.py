@@ -1,0 +1,199 @@
+"""Streaming simulator: ``advance(n)`` returns the next n samples and keeps the state.
+
+Blocks joined end to end are bit for bit one long run: the kernel carries its
+full state (displacements, velocities, nominal shaft angles) across calls and
+the sensor noise is drawn from one seeded generator in sample order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError, check_range
+from . import kernel as K
+from .mesh import MeshTable, build_mesh_table
+from .model import (Condition, ModelParams, natural_frequencies, nominal_normal_load,
+                    parameter_vector, spectral_radius, static_equilibrium)
+
+#: RK4's stability limit on the imaginary axis is 2.83; keep a margin
+RK4_STABLE_OMEGA_H = 2.5
+
+#: ground truth columns of a block (SI: rad, rad/s, N, m, N/m)
+TRUTH_COLUMNS = ("pinion_angle", "gear_angle", "pinion_speed", "gear_speed",
+                 "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
+ACC_COLUMNS = K.ACC_COLUMNS
+
+
+@dataclass
+class SimBlock:
+    """One block of output samples.
+
+    ``start_index`` is the index of the first sample since the simulator
+    started (time = index / sample_rate); ``acc`` (n, 6) bearing accelerations
+    in m/s^2 in :data:`ACC_COLUMNS` order, with sensor noise if configured;
+    ``truth`` (n, 8) ground truth in :data:`TRUTH_COLUMNS` order, noise-free.
+    """
+
+    start_index: int
+    sample_rate: float
+    acc: np.ndarray
+    truth: np.ndarray
+    condition: Condition
+
+    @property
+    def n(self) -> int:
+        return self.acc.shape[0]
+
+    @property
+    def start_time(self) -> float:
+        return self.start_index / self.sample_rate
+
+    @property
+    def time(self) -> np.ndarray:
+        return (self.start_index + np.arange(self.n)) / self.sample_rate
+
+    def column(self, name: str) -> np.ndarray:
+        if name in ACC_COLUMNS:
+            return self.acc[:, ACC_COLUMNS.index(name)]
+        if name in TRUTH_COLUMNS:
+            return self.truth[:, TRUTH_COLUMNS.index(name)]
+        raise KeyError(f"no column {name!r}; columns are "
+                       + ", ".join(ACC_COLUMNS + TRUTH_COLUMNS))
+
+    @staticmethod
+    def concatenate(blocks) -> "SimBlock":
+        blocks = list(blocks)
+        return SimBlock(blocks[0].start_index, blocks[0].sample_rate,
+                        np.concatenate([b.acc for b in blocks]),
+                        np.concatenate([b.truth for b in blocks]), blocks[-1].condition)
+
+
+class GearboxSimulator:
+    """The 10-DOF helical gear model, integrated in fixed steps.
+
+    >>> sim = GearboxSimulator(params, Condition(severity=1.0))
+    >>> block = sim.advance(51200)          # one second at 51.2 kHz
+    >>> sim.set_condition(friction_model="none")   # takes effect from the next sample
+    """
+
+    def __init__(self, params: ModelParams, condition: Condition | None = None, *,
+                 seed: int | None = 0):
+        self.params = params
+        condition = (condition or Condition()).check_for(params.geometry)
+        self._rng = np.random.default_rng(seed)
+        self._index = 0
+        self._clock = np.zeros(2)
+        self._install(condition)
+        self._y = static_equilibrium(self._P, self._mean_row)
+        self._check_step()
+
+    # --- condition -----------------------------------------------------------------
+    def _install(self, cond: Condition):
+        """Build the tables and parameter vector for ``cond`` (validated)."""
+        p = self.params
+        table = build_mesh_table(
+            p.geometry, k0=p.k0, friction_model=cond.friction_model,
+            lubricant=cond.lubricant, pinion_speed=cond.speed,
+            normal_load=nominal_normal_load(p, cond), severity=cond.severity,
+            broken_tooth=int(cond.broken_tooth), coulomb_mu=cond.coulomb_mu,
+            per_mesh=p.table_per_mesh)
+        karr = table.kernel_array()
+        mean_row = karr.mean(axis=0)
+        P = parameter_vector(p, cond, float(np.mean(table.mesh_stiffness)))
+        self.condition, self.table = cond, table
+        self._karr, self._mean_row, self._P = karr, mean_row, P
+
+    def set_condition(self, condition: Condition | None = None, **changes) -> Condition:
+        """Change the operating condition from the next sample on.
+
+        Everything is validated before anything changes: a bad value raises
+        :class:`ParameterError` and the simulator keeps its old condition. The
+        mechanical state is continuous; a speed change steps the drive's set
+        point, and the speed controller brings the train to the new speed.
+        """
+        new = (condition or self.condition).with_(**changes) if changes else \
+            (condition or self.condition)
+        new.check_for(self.params.geometry)
+        old = self.condition
+        saved = (self.condition, self.table, self._karr, self._mean_row, self._P)
+        try:
+            self._install(new)
+            self._check_step()
+        except Exception:
+            (self.condition, self.table, self._karr, self._mean_row, self._P) = saved
+            raise
+        if new.speed != old.speed:
+            # deviations are from nominal rotation: keep the actual speeds
+            dw = old.speed - new.speed
+            r = self.params.geometry.ratio
+            self._y[10] += dw
+            self._y[11] += dw
+            self._y[12] += dw * r
+            self._y[13] += dw * r
+        return new
+
+    def _check_step(self):
+        w = spectral_radius(self._P, self._mean_row)
+        h = self.params.step
+        if w * h > RK4_STABLE_OMEGA_H:
+            need = math.ceil(w / (RK4_STABLE_OMEGA_H * self.params.sample_rate))
+            raise ParameterError(
+                "substeps", self.params.substeps,
+                f"the stiffest mode ({w / 2 / math.pi:.0f} Hz equivalent) needs at "
+                f"least {need} RK4 steps per sample at {self.params.sample_rate:g} Hz")
+
+    # --- integration -----------------------------------------------------------------
+    @property
+    def sample_index(self) -> int:
+        """Index of the next sample to be produced."""
+        return self._index
+
+    @property
+    def time(self) -> float:
+        return self._index / self.params.sample_rate
+
+    def advance(self, n: int) -> SimBlock:
+        """Integrate and return the next ``n`` samples."""
+        n = int(check_range("n", n, 0, 1 << 31, integer=True))
+        p, c = self.params, self.condition
+        acc = np.empty((n, 6))
+        truth = np.empty((n, 8))
+        h = p.step
+        dphase = c.speed * h / (2 * math.pi)
+        K.advance(self._y, self._clock, n, p.substeps, h, dphase, p.geometry.ratio,
+                  self._P, self._karr, acc, truth)
+        truth[:, 2] += c.speed
+        truth[:, 3] += c.speed * p.geometry.ratio
+        # the static part of the transmission error is part of the truth: the
+        # kernel's column is the deviation rb1 th_p - rb2 th_g, already absolute
+        if c.sensor_noise > 0:
+            acc += self._rng.standard_normal((n, 6)) * c.sensor_noise
+        block = SimBlock(self._index, p.sample_rate, acc, truth, c)
+        self._index += n
+        return block
+
+    # --- introspection -----------------------------------------------------------------
+    def natural_frequencies(self) -> np.ndarray:
+        """Natural frequencies [Hz] of the mean (time-invariant) system."""
+        return natural_frequencies(self._P, self._mean_row)
+
+    @property
+    def mesh_frequency(self) -> float:
+        """Nominal mesh frequency z1 f_r [Hz]."""
+        return self.params.geometry.teeth_pinion * self.condition.speed / (2 * math.pi)
+
+    @property
+    def shaft_frequency(self) -> float:
+        """Nominal pinion (input) shaft rate [Hz]."""
+        return self.condition.speed / (2 * math.pi)
+
+    @property
+    def state(self) -> np.ndarray:
+        """Copy of the state vector (deviations from nominal rotation)."""
+        return self._y.copy()
+
+    def mesh_table(self) -> MeshTable:
+        return self.table
