@@ -53,20 +53,22 @@ class GearGeometry:
     line_of_action_length: float = field(init=False)  # T1T2
 
     def __post_init__(self):
-        check_range("teeth_pinion", self.teeth_pinion, 5, 1000, integer=True)
-        check_range("teeth_gear", self.teeth_gear, 5, 1000, integer=True)
-        check_range("normal_module [m]", self.normal_module, 0.0, 0.1, low_open=True)
-        check_range("normal_pressure_angle [rad]", self.normal_pressure_angle,
-                    math.radians(10), math.radians(35))
-        check_range("helix_angle [rad]", self.helix_angle, 0.0, math.radians(45),
-                    low_open=True)
-        check_range("face_width [m]", self.face_width, 0.0, 1.0, low_open=True)
-        check_range("eps_alpha", self.eps_alpha, 1.0, 3.0)
-        check_range("mass_pinion [kg]", self.mass_pinion, 0.0, None, low_open=True)
-        check_range("mass_gear [kg]", self.mass_gear, 0.0, None, low_open=True)
-
         s = object.__setattr__
-        z1, z2, mn = int(self.teeth_pinion), int(self.teeth_gear), self.normal_module
+
+        def put(name, label, *a, **kw):
+            s(self, name, check_range(label, getattr(self, name), *a, **kw))
+        put("teeth_pinion", "teeth_pinion", 5, 1000, integer=True)
+        put("teeth_gear", "teeth_gear", 5, 1000, integer=True)
+        put("normal_module", "normal_module [m]", 0.0, 0.1, low_open=True)
+        put("normal_pressure_angle", "normal_pressure_angle [rad]",
+            math.radians(10), math.radians(35))
+        put("helix_angle", "helix_angle [rad]", 0.0, math.radians(45), low_open=True)
+        put("face_width", "face_width [m]", 0.0, 1.0, low_open=True)
+        put("eps_alpha", "eps_alpha", 1.0, 3.0)
+        put("mass_pinion", "mass_pinion [kg]", 0.0, None, low_open=True)
+        put("mass_gear", "mass_gear [kg]", 0.0, None, low_open=True)
+
+        z1, z2, mn = self.teeth_pinion, self.teeth_gear, self.normal_module
         beta = self.helix_angle
         at = math.atan(math.tan(self.normal_pressure_angle) / math.cos(beta))
         bb = math.atan(math.tan(beta) * math.cos(at))

@@ -46,27 +46,30 @@ class ModelParams:
     table_per_mesh: int = 256              # table points per mesh period
 
     def __post_init__(self):
-        check_range("k0 [N/m^2]", self.k0, 1e7, 1e13)
-        check_range("mesh_damping_ratio", self.mesh_damping_ratio, 0.0, 1.0)
+        # store the checked, converted values (a "1e8" string from a file becomes 1e8)
+        def put(name, label, *a, **kw):
+            object.__setattr__(self, name, check_range(label, getattr(self, name), *a, **kw))
+        put("k0", "k0 [N/m^2]", 1e7, 1e13)
+        put("mesh_damping_ratio", "mesh_damping_ratio", 0.0, 1.0)
         for name in ("bearing_stiffness_pinion", "bearing_stiffness_gear"):
             v = getattr(self, name)
-            if len(v) != 3:
+            if not isinstance(v, (tuple, list)) or len(v) != 3:
                 raise ParameterError(name, v, "three values (x, y, z) in N/m are needed")
-            for axis, k in zip("xyz", v):
-                check_range(f"{name}.{axis} [N/m]", k, 1e5, 1e12)
-        check_range("bearing_damping_ratio", self.bearing_damping_ratio, 0.0, 1.0)
-        check_range("shaft_stiffness_motor [N m/rad]", self.shaft_stiffness_motor, 10.0, 1e9)
-        check_range("shaft_stiffness_load [N m/rad]", self.shaft_stiffness_load, 10.0, 1e9)
-        check_range("shaft_damping_ratio", self.shaft_damping_ratio, 0.0, 1.0)
-        check_range("inertia_motor [kg m^2]", self.inertia_motor, 1e-6, 100.0)
-        check_range("inertia_load [kg m^2]", self.inertia_load, 1e-6, 100.0)
+            object.__setattr__(self, name, tuple(
+                check_range(f"{name}.{axis} [N/m]", k, 1e5, 1e12) for axis, k in zip("xyz", v)))
+        put("bearing_damping_ratio", "bearing_damping_ratio", 0.0, 1.0)
+        put("shaft_stiffness_motor", "shaft_stiffness_motor [N m/rad]", 10.0, 1e9)
+        put("shaft_stiffness_load", "shaft_stiffness_load [N m/rad]", 10.0, 1e9)
+        put("shaft_damping_ratio", "shaft_damping_ratio", 0.0, 1.0)
+        put("inertia_motor", "inertia_motor [kg m^2]", 1e-6, 100.0)
+        put("inertia_load", "inertia_load [kg m^2]", 1e-6, 100.0)
         for name in ("inertia_pinion", "inertia_gear"):
             if getattr(self, name) is not None:
-                check_range(f"{name} [kg m^2]", getattr(self, name), 1e-7, 100.0)
-        check_range("speed_control_bandwidth_hz", self.speed_control_bandwidth_hz, 0.01, 50.0)
-        check_range("sample_rate [Hz]", self.sample_rate, 1000.0, 1e6)
-        check_range("substeps", self.substeps, 1, 64, integer=True)
-        check_range("table_per_mesh", self.table_per_mesh, 8, 4096, integer=True)
+                put(name, f"{name} [kg m^2]", 1e-7, 100.0)
+        put("speed_control_bandwidth_hz", "speed_control_bandwidth_hz", 0.01, 50.0)
+        put("sample_rate", "sample_rate [Hz]", 1000.0, 1e6)
+        put("substeps", "substeps", 1, 64, integer=True)
+        put("table_per_mesh", "table_per_mesh", 8, 4096, integer=True)
 
     @property
     def ip(self) -> float:
@@ -116,10 +119,12 @@ class Condition:
         check_friction_model(self.friction_model)
         if isinstance(self.broken_tooth, bool):
             raise ParameterError("broken_tooth", self.broken_tooth, "an integer is needed")
+        object.__setattr__(self, "broken_tooth",
+                           check_range("broken_tooth", self.broken_tooth, 0, None, integer=True))
         for name, (lo, hi) in self.RANGES.items():
             v = getattr(self, name)
             if v is not None:
-                check_range(name, v, lo, hi)
+                object.__setattr__(self, name, check_range(name, v, lo, hi))
 
     def check_for(self, geom: GearGeometry) -> "Condition":
         check_range("broken_tooth", self.broken_tooth, 0, geom.teeth_pinion - 1, integer=True)

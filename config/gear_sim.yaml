@@ -1,0 +1,53 @@
+# gear_sim_ros parameters.
+#
+# One file serves the plain-Python tools (gear-sim study, the benchmarks) and
+# the ROS node (--ros-args --params-file config/gear_sim.yaml). Units are in
+# the names. Values from Table 1 of the paper say so; every value the paper
+# leaves open gives its source or reason.
+gear_simulator:
+  ros__parameters:
+    # --- operating condition: may change while the simulator runs ---------------
+    friction_model: ehl     # none | coulomb | ehl (paper, section 3)
+    broken_tooth: 0         # index of the broken pinion tooth, 0..57 (tooth 0 enters mesh at angle 0)
+    severity: 0.0           # fraction of the face width broken away, 0..1 (1 = missing tooth)
+    speed_rpm: 1500.0       # input (pinion) speed: a test-rig-like point, f_r = 25 Hz, f_m = 1450 Hz
+    load_torque_nm: 20.0    # brake torque on the output shaft: "a few tens of N m" (physics notes)
+    viscosity_mpas: 50.0    # inlet dynamic viscosity: a 75W-90 gear oil near 50-60 C is 40-60 mPa s
+    roughness_um: 0.5       # composite RMS roughness of ground gears; inside Xu et al.'s fitted range
+    coulomb_mu: -1.0        # coulomb model's mu; < 0 means the mean EHL mu over the path (the paper's choice)
+    sensor_noise: 0.0       # white noise RMS added to each accelerometer, m/s^2 (0: noise-free)
+    seed: 0                 # seed of the sensor noise generator
+
+    # --- Table 1 of the paper -----------------------------------------------------
+    geometry:
+      teeth_pinion: 58
+      teeth_gear: 47
+      normal_module_mm: 1.25
+      normal_pressure_angle_deg: 20.0
+      helix_angle_deg: 27.0          # at the pitch circle (Table 1 labels it beta_b; beta_b = 25.25 deg follows)
+      face_width_mm: 25.0
+      eps_alpha: 1.652               # taken as given (standard addenda would give about 1.49)
+      mass_pinion_kg: 0.9
+      mass_gear_kg: 0.58
+
+    # --- values the paper does not give ----------------------------------------------
+    model:
+      k0: 1.07e+10                    # N/m^2 per unit line length: ISO 6336 c' = 13 N/(mm um), c_gamma = c'(0.75 eps_a + 0.25), / (b eps_a / cos beta_b)
+      mesh_damping_ratio: 0.05       # published lumped models use 0.03..0.1; c = 2 zeta sqrt(K_m m_e)
+      bearing_stiffness_pinion: [1.0e+8, 1.0e+8, 1.0e+8]   # N/m in x (OLOA), y (LOA), z (axial): lumped models use 1e+8..1e+9
+      bearing_stiffness_gear: [1.0e+8, 1.0e+8, 1.0e+8]
+      bearing_damping_ratio: 0.05    # typical of rolling-bearing supports in lumped gear models
+      shaft_stiffness_motor: 1.0e+5   # N m/rad, k1: about 1e+5 in published models of this size
+      shaft_stiffness_load: 1.0e+5    # N m/rad, k2
+      shaft_damping_ratio: 0.02      # lightly damped steel shafts
+      inertia_motor: 3.0e-3          # kg m^2: "a few 1e-3" (physics notes), a small induction motor
+      inertia_load: 2.0e-3           # kg m^2: a small brake
+      inertia_pinion: -1.0           # kg m^2; < 0: solid disc of Table 1's mass on the pitch radius (7.45e-4)
+      inertia_gear: -1.0             # kg m^2; < 0: solid disc (3.15e-4)
+      speed_control_bandwidth_hz: 2.0  # motor drive's PI speed loop: far below f_r, holds the mean speed
+
+    # --- sampling and integration -----------------------------------------------------
+    sampling:
+      sample_rate_hz: 51200.0        # SpectraQuest-type DAQ rate; 3rd mesh harmonic and sidebands near 4.35 kHz
+      substeps: 4                    # RK4 steps per sample: amplitudes change < 1 % from 4 to 8 (gear-sim bench)
+      table_per_mesh: 256            # mesh-table points per mesh period

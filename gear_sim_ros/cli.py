@@ -1,0 +1,112 @@
+"""``gear-sim``: the command line of gear_sim_ros (a thin shell over the library).
+
+Subcommands: ``study`` (the paper's study), ``bench`` (integrator benchmark).
+The ROS executables (``ros2 run gear_sim_ros study``...) call the same
+functions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from .errors import GearSimError
+
+
+def _study_parser(p: argparse.ArgumentParser):
+    p.add_argument("--out", default="study_out", metavar="DIR",
+                   help="folder for the figures and tables (created; default: %(default)s)")
+    p.add_argument("--config", metavar="FILE",
+                   help="parameters file overriding the shipped config/gear_sim.yaml")
+    p.add_argument("--channel", default="pinion_y",
+                   help="accelerometer channel analysed in the figures (default: %(default)s; "
+                        "the tables hold all six)")
+    p.add_argument("--settle", type=float, default=0.5, metavar="S",
+                   help="simulated seconds discarded before each record (default: %(default)s)")
+
+
+def _bench_parser(p: argparse.ArgumentParser):
+    p.add_argument("--config", metavar="FILE", help="parameters file")
+    p.add_argument("--seconds", type=float, default=10.0, metavar="S",
+                   help="simulated seconds timed for our integrator (default: %(default)s)")
+    p.add_argument("--scipy-seconds", type=float, default=0.01, metavar="S",
+                   help="simulated seconds timed for solve_ivp (default: %(default)s)")
+    p.add_argument("--quick", action="store_true",
+                   help="short runs, for a smoke test (figures are less precise)")
+
+
+def _run_study(args) -> int:
+    from .config import load_config
+    from .study import run_study
+    cfg = load_config(args.config)
+    t0 = time.perf_counter()
+    summary = run_study(args.out, cfg, channel=args.channel, settle_s=args.settle,
+                        progress=lambda m: print(m, file=sys.stderr, flush=True))
+    print(f"study written to {args.out}/ in {time.perf_counter() - t0:.1f} s: "
+          + ", ".join(summary["files"]))
+    for name, c in summary["conclusions"].items():
+        print(f"  {name}: {'holds' if c['holds'] else 'does NOT hold'} in our model")
+    return 0
+
+
+def _run_bench(args) -> int:
+    from .bench import run_benchmark
+    run_benchmark(config=args.config, seconds=args.seconds, scipy_seconds=args.scipy_seconds,
+                  quick=args.quick)
+    return 0
+
+
+COMMANDS = {
+    "study": ("run the paper's study (friction x breakage) and write Figures 1, 2, 4, 5, 6",
+              _study_parser, _run_study),
+    "bench": ("benchmark the integrator against scipy's solve_ivp, with convergence figures",
+              _bench_parser, _run_bench),
+}
+
+
+def _guard(fn, args) -> int:
+    try:
+        return fn(args)
+    except GearSimError as e:
+        print(f"gear-sim: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("gear-sim: interrupted", file=sys.stderr)
+        return 130
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="gear-sim",
+        description="Virtual helical gearbox with tooth breakage and friction "
+                    "(10-DOF model of 'Frictional Effects on the Diagnostics of Helical "
+                    "Gear Tooth Defects').")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (help_, build, _) in COMMANDS.items():
+        build(sub.add_parser(name, help=help_, description=help_))
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    return _guard(COMMANDS[args.command][2], args)
+
+
+def _single(name: str):
+    def entry(argv=None) -> int:
+        help_, build, run = COMMANDS[name]
+        parser = argparse.ArgumentParser(prog=name, description=help_)
+        build(parser)
+        # ROS passes --ros-args ... to every executable; they mean nothing here
+        argv = list(sys.argv[1:] if argv is None else argv)
+        if "--ros-args" in argv:
+            argv = argv[:argv.index("--ros-args")]
+        return _guard(run, parser.parse_args(argv))
+    return entry
+
+
+study_main = _single("study")
+bench_main = _single("bench")
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,153 @@
+"""Reading the parameters file (``config/gear_sim.yaml``) without ROS.
+
+The file is in the ROS 2 parameters format (``node: {ros__parameters: {...}}``)
+so the same file configures the node and the plain-Python tools. This module
+turns it into :class:`~gear_sim_ros.physics.model.ModelParams` and
+:class:`~gear_sim_ros.physics.model.Condition`, converting the engineering
+units of the file (rpm, mm, mPa s...) to SI once.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .errors import ConfigError, GearSimError
+from .physics.geometry import GearGeometry
+from .physics.model import Condition, ModelParams
+
+PACKAGE = "gear_sim_ros"
+DEFAULT_FILE = "gear_sim.yaml"
+NODE = "gear_simulator"
+
+CONDITION_KEYS = ("friction_model", "broken_tooth", "severity", "speed_rpm",
+                  "load_torque_nm", "viscosity_mpas", "roughness_um", "coulomb_mu",
+                  "sensor_noise")
+GEOMETRY_KEYS = ("teeth_pinion", "teeth_gear", "normal_module_mm",
+                 "normal_pressure_angle_deg", "helix_angle_deg", "face_width_mm",
+                 "eps_alpha", "mass_pinion_kg", "mass_gear_kg")
+MODEL_KEYS = ("k0", "mesh_damping_ratio", "bearing_stiffness_pinion",
+              "bearing_stiffness_gear", "bearing_damping_ratio", "shaft_stiffness_motor",
+              "shaft_stiffness_load", "shaft_damping_ratio", "inertia_motor", "inertia_load",
+              "inertia_pinion", "inertia_gear", "speed_control_bandwidth_hz")
+SAMPLING_KEYS = ("sample_rate_hz", "substeps", "table_per_mesh")
+
+
+@dataclass
+class SimConfig:
+    """A parsed parameters file."""
+
+    params: ModelParams
+    condition: Condition
+    seed: int = 0
+    path: Path | None = None
+    extra: dict = field(default_factory=dict)   # top-level keys for other tools (nodes)
+
+
+def config_dir() -> Path:
+    """The folder of the shipped parameter files.
+
+    Found in a source checkout (``<repo>/config``), in a pip or colcon install
+    (``<prefix>/share/gear_sim_ros/config``), or through the ament index.
+    """
+    here = Path(__file__).resolve().parent
+    candidates = [here.parent / "config", Path(sys.prefix) / "share" / PACKAGE / "config"]
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        if prefix:
+            candidates.append(Path(prefix) / "share" / PACKAGE / "config")
+    for c in candidates:
+        if (c / DEFAULT_FILE).is_file():
+            return c
+    raise ConfigError("cannot find the shipped config folder; looked in "
+                      + ", ".join(str(c) for c in candidates))
+
+
+def default_config_path() -> Path:
+    return config_dir() / DEFAULT_FILE
+
+
+def read_parameters(path: str | os.PathLike | None = None, node: str = NODE) -> tuple[dict, Path]:
+    """The ``ros__parameters`` mapping of ``node`` in a parameters file."""
+    path = Path(path) if path is not None else default_config_path()
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = yaml.safe_load(f)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such parameters file") from None
+    except (OSError, yaml.YAMLError) as e:
+        raise ConfigError(f"{path}: cannot read it as YAML ({e.__class__.__name__}: "
+                          f"{str(e).splitlines()[0]})") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{path}: expected 'node_name: {{ros__parameters: ...}}' at the top")
+    entry = doc.get(node, doc.get("/**"))
+    if entry is None and len(doc) == 1:
+        entry = next(iter(doc.values()))
+    if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
+        raise ConfigError(f"{path}: no '{node}: ros__parameters:' section")
+    return entry["ros__parameters"], path
+
+
+def _group(values: dict, name: str, keys, path) -> dict:
+    g = values.get(name, {})
+    if not isinstance(g, dict):
+        raise ConfigError(f"{path}: '{name}' must be a mapping")
+    unknown = sorted(set(g) - set(keys))
+    if unknown:
+        raise ConfigError(f"{path}: unknown parameter {name}.{unknown[0]}; known: "
+                          + ", ".join(keys))
+    return g
+
+
+def parse_parameters(values: dict, path=None, extra_keys=()) -> SimConfig:
+    """Build a :class:`SimConfig` from a ``ros__parameters`` mapping."""
+    known = set(CONDITION_KEYS) | {"seed", "geometry", "model", "sampling"} | set(extra_keys)
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ConfigError(f"{path}: unknown parameter {unknown[0]!r}")
+    try:
+        geo = _group(values, "geometry", GEOMETRY_KEYS, path)
+        geometry = GearGeometry.from_table(**geo)
+        mod = dict(_group(values, "model", MODEL_KEYS, path))
+        for k in ("inertia_pinion", "inertia_gear"):
+            if k in mod and mod[k] is not None and float(mod[k]) < 0:
+                mod[k] = None
+        for k in ("bearing_stiffness_pinion", "bearing_stiffness_gear"):
+            if k in mod:
+                mod[k] = tuple(float(v) for v in mod[k])
+        smp = _group(values, "sampling", SAMPLING_KEYS, path)
+        params = ModelParams(geometry=geometry, **mod,
+                             sample_rate=smp["sample_rate_hz"], substeps=smp["substeps"],
+                             table_per_mesh=smp["table_per_mesh"])
+        cond = Condition.from_engineering(**{k: values[k] for k in CONDITION_KEYS if k in values})
+        cond.check_for(geometry)
+    except GearSimError as e:
+        raise ConfigError(f"{path}: {e}" if path else str(e)) from None
+    except (TypeError, KeyError) as e:
+        raise ConfigError(f"{path}: missing or malformed parameter ({e})") from None
+    extra = {k: values[k] for k in extra_keys if k in values}
+    return SimConfig(params, cond, int(values.get("seed", 0)), path, extra)
+
+
+def merge(base: dict, override: dict) -> dict:
+    """``override`` on top of ``base``, group by group."""
+    out = dict(base)
+    for k, v in override.items():
+        out[k] = merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def load_config(path=None, node: str = NODE, extra_keys=()) -> SimConfig:
+    """Read and validate a parameters file.
+
+    The shipped file gives every value; a user's file (``path``) needs only the
+    values it changes.
+    """
+    values, default_path = read_parameters(None, node)
+    if path is not None:
+        user, path = read_parameters(path, node)
+        values = merge(values, user)
+    return parse_parameters(values, path or default_path, extra_keys)

@@ -1,0 +1,267 @@
+"""The paper's study: friction none / coulomb / ehl x breakage 0, 50, 100 %.
+
+Writes Figures 1, 2, 4, 5, 6 of the paper as PNG, a table of every number
+plotted (CSV and JSON, with the operating point), and the paper's
+conclusions checked against what our model gives (``conclusions.json``).
+
+Every case starts from static equilibrium, settles, and is then analysed on a
+synchronous record (a whole number of revolutions of both shafts: 47 pinion
+turns = 58 gear turns = 1.88 s at 1500 rpm), so every mesh harmonic and
+sideband falls on a DFT bin and is read without leakage.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .analysis.spectrum import amplitude_spectrum, line_amplitudes, synchronous_length
+from .config import SimConfig, load_config
+from .physics.friction import FRICTION_MODELS, mu_along_path, path_kinematics
+from .physics.mesh import build_mesh_table
+from .physics.model import nominal_normal_load
+from .physics.simulator import ACC_COLUMNS, GearboxSimulator
+
+SEVERITIES = (0.0, 0.5, 1.0)
+HARMONICS = (1, 2, 3)
+
+
+@dataclass
+class CaseResult:
+    friction_model: str
+    severity: float
+    lines: np.ndarray          # (6 channels, 3 harmonics, 3: lower, mesh, upper) m/s^2
+    time: np.ndarray           # one pinion revolution, s
+    signal: np.ndarray         # (6, n) accelerations over that revolution
+    freqs: np.ndarray
+    spectrum: np.ndarray       # (6, nf) amplitude spectrum of the synchronous record
+    min_mesh_force: float
+    wall_seconds: float
+
+
+def line_frequencies(mesh_hz: float, shaft_hz: float) -> np.ndarray:
+    """(3 harmonics, 3) frequencies: k f_m - f_r, k f_m, k f_m + f_r."""
+    return np.array([[k * mesh_hz - shaft_hz, k * mesh_hz, k * mesh_hz + shaft_hz]
+                     for k in HARMONICS])
+
+
+def run_case(cfg: SimConfig, friction_model: str, severity: float,
+             settle_s: float = 0.5) -> CaseResult:
+    t0 = time.perf_counter()
+    cond = cfg.condition.with_(friction_model=friction_model, severity=severity,
+                               sensor_noise=0.0)
+    sim = GearboxSimulator(cfg.params, cond, seed=cfg.seed)
+    fs = cfg.params.sample_rate
+    g = cfg.params.geometry
+    n_sync = synchronous_length(fs, sim.shaft_frequency, g.teeth_pinion, g.teeth_gear)
+    sim.advance(int(round(settle_s * fs)))
+    block = sim.advance(n_sync)
+    x = block.acc.T
+    f_lines = line_frequencies(sim.mesh_frequency, sim.shaft_frequency)
+    amps = line_amplitudes(x, fs, f_lines.ravel(), win="rect").reshape(6, 3, 3)
+    freqs, spec = amplitude_spectrum(x, fs, win="rect")
+    n_rev = int(round(fs / sim.shaft_frequency))
+    return CaseResult(friction_model, severity, amps, block.time[:n_rev] - block.time[0],
+                      x[:, :n_rev].copy(), freqs, spec,
+                      float(block.column("mesh_force").min()), time.perf_counter() - t0)
+
+
+def run_study(out_dir, cfg: SimConfig | None = None, channel: str = "pinion_y",
+              settle_s: float = 0.5, progress=None) -> dict:
+    """Run the nine cases, write figures and tables into ``out_dir``; return the summary."""
+    cfg = cfg or load_config()
+    if channel not in ACC_COLUMNS:
+        raise ValueError(f"channel = {channel!r} is not allowed: one of {', '.join(ACC_COLUMNS)}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    say = progress or (lambda msg: None)
+    cases = [(m, s) for m in FRICTION_MODELS for s in SEVERITIES]
+    results = []
+    for i, (m, s) in enumerate(cases, 1):
+        r = run_case(cfg, m, s, settle_s)
+        results.append(r)
+        say(f"[{i}/{len(cases)}] friction={m:<7} severity={s:.0%}  "
+            f"{r.wall_seconds:.1f} s wall")
+    ch = ACC_COLUMNS.index(channel)
+    summary = _tables(out, cfg, results, channel)
+    say("writing figures")
+    _figures(out, cfg, results, ch, channel)
+    summary["files"] = sorted(p.name for p in out.iterdir())
+    return summary
+
+
+# --- tables and conclusions -------------------------------------------------------------
+
+def _tables(out: Path, cfg: SimConfig, results, channel: str) -> dict:
+    rows = []
+    for r in results:
+        for c, name in enumerate(ACC_COLUMNS):
+            for h, k in enumerate(HARMONICS):
+                lo, mesh, up = r.lines[c, h]
+                rows.append({"friction_model": r.friction_model, "severity": r.severity,
+                             "channel": name, "harmonic": k, "lower_sideband": lo,
+                             "mesh_line": mesh, "upper_sideband": up})
+    with open(out / "study_table.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    cond = cfg.condition.describe()
+    g = cfg.params.geometry
+    sim = GearboxSimulator(cfg.params, cfg.condition.with_(friction_model="coulomb"))
+    summary = {
+        "operating_point": {**cond, "sample_rate_hz": cfg.params.sample_rate,
+                            "substeps": cfg.params.substeps,
+                            "shaft_hz": sim.shaft_frequency, "mesh_hz": sim.mesh_frequency,
+                            "coulomb_mu_used": sim.table.coulomb_mu,
+                            "nominal_normal_load_n": nominal_normal_load(cfg.params, cfg.condition)},
+        "geometry": g.summary(),
+        "natural_frequencies_hz": [round(float(f), 1) for f in sim.natural_frequencies()],
+        "channel": channel,
+        "units": "peak amplitude, m/s^2",
+        "min_mesh_force_n": {f"{r.friction_model}/{r.severity:g}": r.min_mesh_force
+                             for r in results},
+        "rows": rows,
+    }
+    summary["conclusions"] = conclusions(results, ACC_COLUMNS.index(channel))
+    with open(out / "study_table.json", "w") as f:
+        json.dump(summary, f, indent=1)
+    with open(out / "conclusions.json", "w") as f:
+        json.dump(summary["conclusions"], f, indent=1)
+    return summary
+
+
+def conclusions(results, ch: int) -> dict:
+    """The paper's claims, each checked on our numbers (True/False with the figures)."""
+    by = {(r.friction_model, r.severity): r.lines[ch] for r in results}
+    sb = lambda m, s: by[(m, s)][:, [0, 2]]           # (3 harmonics, 2 sides)  # noqa: E731
+    out = {}
+    rising = {m: bool(np.all(sb(m, 0.5) > sb(m, 0.0)) and np.all(sb(m, 1.0) > sb(m, 0.5)))
+              for m in FRICTION_MODELS}
+    out["sidebands_rise_with_severity"] = {"holds": all(rising.values()), "per_model": rising}
+    ratio = {f"severity {s:g}": (sb("ehl", s)[2] / sb("none", s)[2]).tolist()
+             for s in SEVERITIES[1:]}
+    out["ehl_raises_3rd_harmonic_sidebands_over_50pct"] = {
+        "holds": all(min(v) > 1.5 for v in ratio.values()),
+        "ehl_over_none_lower_upper": ratio}
+    mesh = {m: np.array([by[(m, s)][:, 1] for s in SEVERITIES]) for m in FRICTION_MODELS}
+    raise_ = {m: (mesh[m] / mesh["none"]).round(4).tolist() for m in ("coulomb", "ehl")}
+    out["friction_raises_mesh_harmonics"] = {
+        "holds": bool(all(np.all(mesh[m] > mesh["none"]) for m in ("coulomb", "ehl"))),
+        "ratio_to_none_by_severity_then_harmonic": raise_}
+    return out
+
+
+# --- figures ------------------------------------------------------------------------------
+
+def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    p, cond, g = cfg.params, cfg.condition, cfg.params.geometry
+    colors = {"none": "tab:blue", "coulomb": "tab:orange", "ehl": "tab:green"}
+    fn0 = nominal_normal_load(p, cond)
+
+    # Figure 1: mesh stiffness over one pinion revolution
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    for s, c in zip(SEVERITIES, ("k", "tab:orange", "tab:red")):
+        t = build_mesh_table(g, k0=p.k0, friction_model="none", lubricant=cond.lubricant,
+                             pinion_speed=cond.speed, normal_load=fn0, severity=s,
+                             broken_tooth=int(cond.broken_tooth), per_mesh=p.table_per_mesh)
+        ax.plot(np.degrees(t.angle), t.mesh_stiffness / 1e8, color=c, lw=0.8,
+                label="healthy" if s == 0 else f"{s:.0%} tooth breakage")
+    ax.set(xlabel="pinion angle [deg]", ylabel="mesh stiffness K_m [1e8 N/m]",
+           title="Figure 1: time-varying mesh stiffness, K_m = k0 L", xlim=(0, 360))
+    ax.legend(loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "fig1_mesh_stiffness.png", dpi=120)
+    plt.close(fig)
+
+    # Figure 2: mu along the path of contact
+    x = np.linspace(0, g.path_length, 801)[1:-1]
+    kin = path_kinematics(g, x, cond.speed)
+    mu = mu_along_path(g, cond.lubricant, kin, fn0 / g.mean_contact_length)
+    coul = GearboxSimulator(p, cond.with_(friction_model="coulomb")).table.coulomb_mu
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    ax.plot(x * 1e3, np.zeros_like(x), color=colors["none"], label="friction-free")
+    ax.plot(x * 1e3, np.full_like(x, coul), color=colors["coulomb"],
+            label=f"Coulomb (mean EHL) mu = {coul:.4f}")
+    ax.plot(x * 1e3, mu, color=colors["ehl"], label="EHL (Xu et al. 2007)")
+    ax.axvline(g.pitch_point_x * 1e3, color="grey", ls="--", lw=0.8)
+    ax.text(g.pitch_point_x * 1e3, ax.get_ylim()[1] * 0.95, " pitch point", color="grey",
+            va="top")
+    ax.set(xlabel="position along the path of contact [mm]", ylabel="friction coefficient mu",
+           title=f"Figure 2: friction models ({cond.viscosity * 1e3:g} mPa s, "
+                 f"{cond.speed * 60 / 2 / math.pi:g} rpm)")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "fig2_friction_coefficient.png", dpi=120)
+    plt.close(fig)
+
+    # Figure 4: time signal and spectrum, healthy and 100 %
+    by = {(r.friction_model, r.severity): r for r in results}
+    fm = results[0].freqs
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7))
+    for row, s in enumerate((0.0, 1.0)):
+        for m in FRICTION_MODELS:
+            r = by[(m, s)]
+            axes[row, 0].plot(r.time * 1e3, r.signal[ch], lw=0.6, color=colors[m], label=m)
+            axes[row, 1].semilogy(fm, np.maximum(r.spectrum[ch], 1e-7), lw=0.6,
+                                  color=colors[m], label=m)
+        state = "healthy" if s == 0 else "100 % tooth breakage"
+        axes[row, 0].set(title=f"({'ac'[row]}) {state}: time signal", xlabel="time [ms]",
+                         ylabel=f"{channel} acceleration [m/s^2]")
+        axes[row, 1].set(title=f"({'bd'[row]}) {state}: spectrum", xlabel="frequency [Hz]",
+                         ylabel="amplitude [m/s^2]", xlim=(0, 6000), ylim=(1e-5, None))
+        for a in axes[row]:
+            a.grid(alpha=0.3)
+            a.legend(loc="upper right")
+    fig.suptitle("Figure 4: vibration of the pinion bearing (y, line of action), one pinion "
+                 "revolution and spectrum of a synchronous record")
+    fig.tight_layout()
+    fig.savefig(out / "fig4_time_and_spectrum.png", dpi=120)
+    plt.close(fig)
+
+    # Figures 5 and 6: grouped bars
+    def bars(ax, values, title, ylabel):
+        width = 0.26
+        xs = np.arange(len(SEVERITIES))
+        for j, m in enumerate(FRICTION_MODELS):
+            ax.bar(xs + (j - 1) * width, values[m], width, color=colors[m], label=m)
+        ax.set_xticks(xs, [f"{s:.0%}" for s in SEVERITIES])
+        ax.set(title=title, xlabel="tooth breakage", ylabel=ylabel)
+        ax.grid(alpha=0.3, axis="y")
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for h, k in enumerate(HARMONICS):
+        vals = {m: [by[(m, s)].lines[ch, h, 1] for s in SEVERITIES] for m in FRICTION_MODELS}
+        mesh_hz = g.teeth_pinion * cond.speed / (2 * math.pi)
+        bars(axes[h], vals, f"{k} x mesh frequency ({k * mesh_hz:.0f} Hz)", "peak [m/s^2]")
+    axes[0].legend()
+    fig.suptitle(f"Figure 5: spectral peaks at the mesh harmonics ({channel})")
+    fig.tight_layout()
+    fig.savefig(out / "fig5_mesh_harmonics.png", dpi=120)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
+    for h, k in enumerate(HARMONICS):
+        for side, (idx, name) in enumerate(((0, "lower f_sb = k f_m - f_r"),
+                                            (2, "upper f_sb = k f_m + f_r"))):
+            vals = {m: [by[(m, s)].lines[ch, h, idx] for s in SEVERITIES]
+                    for m in FRICTION_MODELS}
+            bars(axes[side, h], vals, f"{name.split()[0]} sideband, harmonic {k}",
+                 "peak [m/s^2]")
+    axes[0, 0].legend()
+    fig.suptitle(f"Figure 6: sidebands k f_m -/+ f_r around the mesh harmonics ({channel})")
+    fig.tight_layout()
+    fig.savefig(out / "fig6_sidebands.png", dpi=120)
+    plt.close(fig)

@@ -1,0 +1,49 @@
+"""ament_python / pip packaging of gear_sim_ros.
+
+Executables: ``gear-sim`` (one command with subcommands, the name that reads
+well on a PATH) in every install; the bare ROS executable names
+(``ros2 run gear_sim_ros study``...) are added when the package is built the
+ament way (colcon runs ``setup.py develop`` or ``setup.py install``, which
+honour setup.cfg's ``lib/gear_sim_ros`` script folder), so that a plain pip
+install does not put generic names such as ``study`` on the PATH.
+"""
+
+import os
+import sys
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "gear_sim_ros"
+
+# ROS executable name -> gear-sim subcommand
+ROS_EXECUTABLES = {
+    "study": "gear_sim_ros.cli:study_main",
+    "bench": "gear_sim_ros.cli:bench_main",
+}
+
+ament_build = any(cmd in sys.argv for cmd in ("develop", "install")) \
+    or os.environ.get("GEAR_SIM_ROS_EXECUTABLES") == "1"
+
+console_scripts = ["gear-sim = gear_sim_ros.cli:main"]
+if ament_build:
+    console_scripts += [f"{name} = {target}" for name, target in ROS_EXECUTABLES.items()]
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools", "numpy", "scipy", "numba", "matplotlib", "PyYAML"],
+    zip_safe=False,
+    maintainer="gear_sim_ros developers",
+    maintainer_email="gear-sim-ros@users.noreply.github.com",
+    description="Physics-based virtual helical gearbox streaming virtual accelerometers over ROS 2",
+    license="Apache-2.0",
+    tests_require=["pytest"],
+    entry_points={"console_scripts": console_scripts},
+)
