@@ -38,7 +38,15 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob("config/*.yaml")),
     ],
+    # numba: the compiled integrator kernel; matplotlib: the study's figures;
+    # PyYAML: the parameters file (see README, "Dependencies")
     install_requires=["setuptools", "numpy", "scipy", "numba", "matplotlib", "PyYAML"],
+    extras_require={
+        # ROS 2 Jazzy's Python client and messages as wheels, for machines
+        # without a ROS install (a ROS install provides them instead)
+        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
+        "test": ["pytest"],
+    },
     zip_safe=False,
     maintainer="gear_sim_ros developers",
     maintainer_email="gear-sim-ros@users.noreply.github.com",

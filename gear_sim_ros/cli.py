@@ -45,8 +45,9 @@ def _run_study(args) -> int:
                         progress=lambda m: print(m, file=sys.stderr, flush=True))
     print(f"study written to {args.out}/ in {time.perf_counter() - t0:.1f} s: "
           + ", ".join(summary["files"]))
-    for name, c in summary["conclusions"].items():
-        print(f"  {name}: {'holds' if c['holds'] else 'does NOT hold'} in our model")
+    print("the paper's conclusions, checked on our model (details in conclusions.json):")
+    for c in summary["conclusions"].values():
+        print(f"  {'holds   ' if c['holds'] else 'NOT held'}  {c['claim']}")
     return 0
 
 

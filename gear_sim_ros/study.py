@@ -31,6 +31,9 @@ from .physics.simulator import ACC_COLUMNS, GearboxSimulator
 
 SEVERITIES = (0.0, 0.5, 1.0)
 HARMONICS = (1, 2, 3)
+#: sideband orders read around each harmonic (k f_m + n f_r); the paper's
+#: figures use n = -1, 0, +1, the sideband energy uses |n| = 1..6
+ORDERS = np.arange(-6, 7)
 
 
 @dataclass
@@ -38,6 +41,7 @@ class CaseResult:
     friction_model: str
     severity: float
     lines: np.ndarray          # (6 channels, 3 harmonics, 3: lower, mesh, upper) m/s^2
+    sideband_energy: np.ndarray  # (6, 3) RMS sum of the 12 sidebands |n| = 1..6, m/s^2
     time: np.ndarray           # one pinion revolution, s
     signal: np.ndarray         # (6, n) accelerations over that revolution
     freqs: np.ndarray
@@ -46,10 +50,9 @@ class CaseResult:
     wall_seconds: float
 
 
-def line_frequencies(mesh_hz: float, shaft_hz: float) -> np.ndarray:
-    """(3 harmonics, 3) frequencies: k f_m - f_r, k f_m, k f_m + f_r."""
-    return np.array([[k * mesh_hz - shaft_hz, k * mesh_hz, k * mesh_hz + shaft_hz]
-                     for k in HARMONICS])
+def line_frequencies(mesh_hz: float, shaft_hz: float, orders=(-1, 0, 1)) -> np.ndarray:
+    """(3 harmonics, len(orders)) frequencies k f_m + n f_r (default: lower, mesh, upper)."""
+    return np.array([[k * mesh_hz + n * shaft_hz for n in orders] for k in HARMONICS])
 
 
 def run_case(cfg: SimConfig, friction_model: str, severity: float,
@@ -64,11 +67,15 @@ def run_case(cfg: SimConfig, friction_model: str, severity: float,
     sim.advance(int(round(settle_s * fs)))
     block = sim.advance(n_sync)
     x = block.acc.T
-    f_lines = line_frequencies(sim.mesh_frequency, sim.shaft_frequency)
-    amps = line_amplitudes(x, fs, f_lines.ravel(), win="rect").reshape(6, 3, 3)
+    f_lines = line_frequencies(sim.mesh_frequency, sim.shaft_frequency, ORDERS)
+    amps = line_amplitudes(x, fs, f_lines.ravel(), win="rect").reshape(6, 3, ORDERS.size)
+    side = amps[:, :, ORDERS != 0]
+    energy = np.sqrt(np.sum(side ** 2, axis=-1))
+    first = amps[:, :, [6 - 1, 6, 6 + 1]]
     freqs, spec = amplitude_spectrum(x, fs, win="rect")
     n_rev = int(round(fs / sim.shaft_frequency))
-    return CaseResult(friction_model, severity, amps, block.time[:n_rev] - block.time[0],
+    return CaseResult(friction_model, severity, first, energy,
+                      block.time[:n_rev] - block.time[0],
                       x[:, :n_rev].copy(), freqs, spec,
                       float(block.column("mesh_force").min()), time.perf_counter() - t0)
 
@@ -107,7 +114,8 @@ def _tables(out: Path, cfg: SimConfig, results, channel: str) -> dict:
                 lo, mesh, up = r.lines[c, h]
                 rows.append({"friction_model": r.friction_model, "severity": r.severity,
                              "channel": name, "harmonic": k, "lower_sideband": lo,
-                             "mesh_line": mesh, "upper_sideband": up})
+                             "mesh_line": mesh, "upper_sideband": up,
+                             "sideband_energy_6": r.sideband_energy[c, h]})
     with open(out / "study_table.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
@@ -138,23 +146,42 @@ def _tables(out: Path, cfg: SimConfig, results, channel: str) -> dict:
 
 
 def conclusions(results, ch: int) -> dict:
-    """The paper's claims, each checked on our numbers (True/False with the figures)."""
-    by = {(r.friction_model, r.severity): r.lines[ch] for r in results}
-    sb = lambda m, s: by[(m, s)][:, [0, 2]]           # (3 harmonics, 2 sides)  # noqa: E731
+    """The paper's claims, each checked on our numbers, per harmonic, with the figures."""
+    by = {(r.friction_model, r.severity): r for r in results}
+    sb = lambda m, s: by[(m, s)].lines[ch][:, [0, 2]]     # (3 harmonics, 2 sides)  # noqa: E731
+    energy = lambda m, s: by[(m, s)].sideband_energy[ch]   # (3 harmonics,)  # noqa: E731
+    mesh = lambda m, s: by[(m, s)].lines[ch][:, 1]         # noqa: E731
     out = {}
-    rising = {m: bool(np.all(sb(m, 0.5) > sb(m, 0.0)) and np.all(sb(m, 1.0) > sb(m, 0.5)))
-              for m in FRICTION_MODELS}
-    out["sidebands_rise_with_severity"] = {"holds": all(rising.values()), "per_model": rising}
-    ratio = {f"severity {s:g}": (sb("ehl", s)[2] / sb("none", s)[2]).tolist()
+
+    def rising(f):
+        return {m: [bool(f(m, 0.5)[h].min() > f(m, 0.0)[h].max()
+                         and np.all(f(m, 1.0)[h] > f(m, 0.5)[h])) for h in range(3)]
+                for m in FRICTION_MODELS}
+    r1 = rising(sb)
+    out["first_sidebands_rise_with_severity"] = {
+        "claim": "sidebands k f_m -/+ f_r rise with breakage severity (paper, 5.3)",
+        "holds": all(all(v) for v in r1.values()),
+        "per_model_per_harmonic": r1}
+    re = rising(lambda m, s: energy(m, s)[:, None])
+    out["sideband_energy_rises_with_severity"] = {
+        "claim": "(not in the paper) RMS of the sidebands |n| = 1..6 rises with severity",
+        "holds": all(all(v) for v in re.values()),
+        "per_model_per_harmonic": re}
+    ratio = {f"severity {s:g}": (sb("ehl", s)[2] / sb("none", s)[2]).round(4).tolist()
              for s in SEVERITIES[1:]}
     out["ehl_raises_3rd_harmonic_sidebands_over_50pct"] = {
+        "claim": "EHL raises the 3rd-harmonic sidebands by > 50 % over friction-free (5.3)",
         "holds": all(min(v) > 1.5 for v in ratio.values()),
         "ehl_over_none_lower_upper": ratio}
-    mesh = {m: np.array([by[(m, s)][:, 1] for s in SEVERITIES]) for m in FRICTION_MODELS}
-    raise_ = {m: (mesh[m] / mesh["none"]).round(4).tolist() for m in ("coulomb", "ehl")}
+    raised = {m: [bool(all(mesh(m, s)[h] > mesh("none", s)[h] for s in SEVERITIES))
+                  for h in range(3)] for m in ("coulomb", "ehl")}
     out["friction_raises_mesh_harmonics"] = {
-        "holds": bool(all(np.all(mesh[m] > mesh["none"]) for m in ("coulomb", "ehl"))),
-        "ratio_to_none_by_severity_then_harmonic": raise_}
+        "claim": "friction raises the amplitudes at the mesh harmonics (5.1, 5.2)",
+        "holds": all(all(v) for v in raised.values()),
+        "per_model_per_harmonic": raised,
+        "ratio_to_none_per_severity_per_harmonic": {
+            m: [(mesh(m, s) / mesh("none", s)).round(4).tolist() for s in SEVERITIES]
+            for m in ("coulomb", "ehl")}}
     return out
 
 

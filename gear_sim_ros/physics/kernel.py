@@ -121,17 +121,24 @@ def _rhs(y, dy, frac, P, table, n_tab):
 
 
 @njit(cache=True, fastmath=True)
-def advance(y, clock, n_samples, substeps, h, dphase, ratio, P, table, acc_out,
-            truth_out):
+def advance(y, clock, n_samples, substeps, h, dphase, ratio, P, table, taps, hist,
+            acc_out, truth_out):
     """Integrate ``n_samples`` output samples in place (classical RK4).
 
-    y: (20,) state, updated. clock: (2,) wrapped nominal angles of pinion and
-    gear as fractions of a revolution, updated. h: substep [s]; dphase: nominal
-    pinion revolutions per substep; ratio: gear/pinion speed ratio.
-    acc_out (n, 6) and truth_out (n, 8) receive the values *at* each sample
-    time, i.e. before the step that leaves it.
+    y: (20,) state, updated. clock: (3,) wrapped nominal angles of pinion and
+    gear as fractions of a revolution, and the filter history position;
+    updated. h: substep [s]; dphase: nominal pinion revolutions per substep;
+    ratio: gear/pinion speed ratio.
+
+    The virtual accelerometer is a DAQ: the accelerations at every substep
+    pass a linear-phase anti-alias FIR (``taps``, length L = 2 D substeps + 1)
+    and are decimated to the output rate, so ``acc_out`` lags the state by the
+    filter's group delay of D output samples. ``hist`` (2L, 6) is the
+    filter's history, written twice so a window is always contiguous.
+    ``truth_out`` (n, 8) holds the ground truth *at* each sample time.
     """
     n_tab = table.shape[0]
+    n_taps = taps.shape[0]
     k1 = np.empty(20)
     k2 = np.empty(20)
     k3 = np.empty(20)
@@ -140,13 +147,37 @@ def advance(y, clock, n_samples, substeps, h, dphase, ratio, P, table, acc_out,
     half = 0.5 * h
     frac = clock[0]
     gfrac = clock[1]
+    ptr = int(clock[2])
     gphase = dphase * ratio
     for s in range(n_samples):
         for sub in range(substeps):
             fn, km, ff, delta = _rhs(y, k1, frac, P, table, n_tab)
+            ptr += 1
+            if ptr >= n_taps:
+                ptr = 0
+            for c in range(6):
+                a = k1[10 + _ACC_DOF[c]]
+                hist[ptr, c] = a
+                hist[ptr + n_taps, c] = a
             if sub == 0:
-                for c in range(6):
-                    acc_out[s, c] = k1[10 + _ACC_DOF[c]]
+                # window hist[ptr+1 .. ptr+L] runs oldest -> newest; six
+                # independent sums keep the FMA units busy
+                a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+                for m in range(n_taps):
+                    t = taps[m]
+                    r = ptr + 1 + m
+                    a0 += t * hist[r, 0]
+                    a1 += t * hist[r, 1]
+                    a2 += t * hist[r, 2]
+                    a3 += t * hist[r, 3]
+                    a4 += t * hist[r, 4]
+                    a5 += t * hist[r, 5]
+                acc_out[s, 0] = a0
+                acc_out[s, 1] = a1
+                acc_out[s, 2] = a2
+                acc_out[s, 3] = a3
+                acc_out[s, 4] = a4
+                acc_out[s, 5] = a5
                 a = frac + y[1] / TWO_PI
                 truth_out[s, 0] = (a - math.floor(a)) * TWO_PI
                 a = gfrac + y[2] / TWO_PI
@@ -176,3 +207,18 @@ def advance(y, clock, n_samples, substeps, h, dphase, ratio, P, table, acc_out,
                 gfrac -= 1.0
     clock[0] = frac
     clock[1] = gfrac
+    clock[2] = ptr
+
+
+def antialias_taps(substeps: int, delay_samples: int, attenuation_db: float = 80.0):
+    """Linear-phase low-pass FIR at the substep rate, cut-off at the output Nyquist.
+
+    Length 2 * delay_samples * substeps + 1 (group delay ``delay_samples``
+    output samples). With one substep per sample there is nothing to filter
+    and the single tap 1.0 is returned.
+    """
+    from scipy.signal import firwin, kaiser_beta
+    if substeps == 1:
+        return np.ones(1)
+    n = 2 * delay_samples * substeps + 1
+    return firwin(n, 1.0 / substeps, window=("kaiser", kaiser_beta(attenuation_db)))

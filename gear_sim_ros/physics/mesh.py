@@ -112,14 +112,15 @@ def _line_windows(geom, severity, broken_tooth, per_mesh):
     """Window ends of every tooth in contact at every table angle.
 
     Returns ((healthy_hi, healthy_lo), (broken_lo, broken_hi_intact,
-    broken_hi_healthy)) and the angles. Healthy arrays have shape
-    (N, n_teeth); broken arrays shape (N,).
+    broken_hi_healthy)) and the angles. The healthy mesh repeats every mesh
+    period, so its arrays cover one period: shape (per_mesh, n_teeth); the
+    broken tooth's arrays cover the revolution: shape (N,).
     """
     z1 = geom.teeth_pinion
     n = z1 * per_mesh
     i = np.arange(n)
     pbt, span = geom.base_pitch, geom.line_span
-    x0 = (i % per_mesh) * (pbt / per_mesh)
+    x0 = np.arange(per_mesh) * (pbt / per_mesh)
     n_teeth = int(math.ceil((geom.path_length + span) / pbt)) + 1
     lead = x0[:, None] + pbt * np.arange(n_teeth)[None, :]
     healthy = (lead, lead - span)
@@ -131,8 +132,10 @@ def _line_windows(geom, severity, broken_tooth, per_mesh):
 
 def _sum_lines(cum: _Cumulative, healthy, broken):
     hi, lo = healthy
-    total = (cum(hi) - cum(lo)).sum(axis=-1)
+    period = (cum(hi) - cum(lo)).sum(axis=-1)
     b_lo, b_hi, b_hi_h = broken
+    reps = b_hi.size // period.shape[-1]
+    total = np.tile(period, (1,) * (period.ndim - 1) + (reps,))
     # replace the broken tooth's healthy contribution by its intact part
     return total + (cum(b_hi) - cum(b_hi_h))
 

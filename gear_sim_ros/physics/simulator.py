@@ -18,6 +18,9 @@ from .mesh import MeshTable, build_mesh_table
 from .model import (Condition, ModelParams, natural_frequencies, nominal_normal_load,
                     parameter_vector, spectral_radius, static_equilibrium)
 
+#: group delay of the accelerometers' anti-alias filter, in output samples
+ANTIALIAS_DELAY_SAMPLES = 8
+
 #: RK4's stability limit on the imaginary axis is 2.83; keep a margin
 RK4_STABLE_OMEGA_H = 2.5
 
@@ -33,7 +36,9 @@ class SimBlock:
 
     ``start_index`` is the index of the first sample since the simulator
     started (time = index / sample_rate); ``acc`` (n, 6) bearing accelerations
-    in m/s^2 in :data:`ACC_COLUMNS` order, with sensor noise if configured;
+    in m/s^2 in :data:`ACC_COLUMNS` order as a DAQ gives them (anti-alias
+    filtered, so behind the truth by ``GearboxSimulator.sensor_delay``), with
+    sensor noise if configured;
     ``truth`` (n, 8) ground truth in :data:`TRUTH_COLUMNS` order, noise-free.
     """
 
@@ -85,10 +90,16 @@ class GearboxSimulator:
         condition = (condition or Condition()).check_for(params.geometry)
         self._rng = np.random.default_rng(seed)
         self._index = 0
-        self._clock = np.zeros(2)
+        self._clock = np.zeros(3)
         self._install(condition)
         self._y = static_equilibrium(self._P, self._mean_row)
         self._check_step()
+        self._taps = K.antialias_taps(params.substeps, ANTIALIAS_DELAY_SAMPLES)
+        # filter history starts at the accelerations of the initial state
+        dy = np.empty(20)
+        K._rhs(self._y, dy, 0.0, self._P, self._karr, self._karr.shape[0])
+        a0 = dy[10 + np.array(K._ACC_DOF)]
+        self._hist = np.ascontiguousarray(np.repeat(a0[None, :], 2 * self._taps.size, axis=0))
 
     # --- condition -----------------------------------------------------------------
     def _install(self, cond: Condition):
@@ -164,7 +175,7 @@ class GearboxSimulator:
         h = p.step
         dphase = c.speed * h / (2 * math.pi)
         K.advance(self._y, self._clock, n, p.substeps, h, dphase, p.geometry.ratio,
-                  self._P, self._karr, acc, truth)
+                  self._P, self._karr, self._taps, self._hist, acc, truth)
         truth[:, 2] += c.speed
         truth[:, 3] += c.speed * p.geometry.ratio
         # the static part of the transmission error is part of the truth: the
@@ -189,6 +200,16 @@ class GearboxSimulator:
     def shaft_frequency(self) -> float:
         """Nominal pinion (input) shaft rate [Hz]."""
         return self.condition.speed / (2 * math.pi)
+
+    @property
+    def sensor_delay(self) -> float:
+        """Group delay [s] of the accelerometer channels behind the ground truth.
+
+        Like a real DAQ, the virtual accelerometers low-pass filter before
+        decimating (linear phase, flat to 0.35 fs, 80 dB above 0.65 fs); the
+        filter delays them by a constant number of samples.
+        """
+        return (self._taps.size - 1) / 2 / (self.params.substeps * self.params.sample_rate)
 
     @property
     def state(self) -> np.ndarray:

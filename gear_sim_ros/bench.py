@@ -1,0 +1,149 @@
+"""Integrator benchmark: speed against baselines measured in the same run, and convergence.
+
+Prints
+* the real-time factor (simulated seconds per wall second) of our integrator
+  with the default model, best of three runs;
+* the same kernel at 8 RK4 substeps per sample (what a plain compiled RK4 at
+  8 substeps reaches: the physics notes' reference point);
+* ``scipy.integrate.solve_ivp`` (RK45 and LSODA, rtol 1e-6) on the same
+  equations, the right-hand side being our compiled one, so the comparison
+  is of integration schemes, not of Python against machine code;
+* their ratios;
+* the time to rebuild the tables on a condition change;
+* convergence: amplitudes at the first three mesh harmonics and their first
+  sidebands with the step halved (4 -> 8 substeps), for all nine study cases.
+
+Run: ``gear-sim bench`` (or ``python -m gear_sim_ros.bench``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .analysis.spectrum import line_amplitudes, synchronous_length
+from .config import load_config
+from .physics import kernel as K
+from .physics.friction import FRICTION_MODELS
+from .physics.simulator import ACC_COLUMNS, GearboxSimulator
+from .study import SEVERITIES, line_frequencies
+
+
+def _rtf(sim: GearboxSimulator, seconds: float, repeats: int = 3) -> float:
+    n = int(seconds * sim.params.sample_rate / repeats)
+    sim.advance(1000)                                    # compile / warm caches
+    best = math.inf
+    for _ in range(repeats):
+        t = time.perf_counter()
+        sim.advance(n)
+        best = min(best, time.perf_counter() - t)
+    return n / sim.params.sample_rate / best
+
+
+def _scipy_rtf(sim: GearboxSimulator, seconds: float, method: str) -> tuple[float, int]:
+    from scipy.integrate import solve_ivp
+    P, table, n_tab = sim._P, sim._karr, sim._karr.shape[0]
+    omega = sim.condition.speed
+    dy = np.empty(20)
+
+    def fun(t, y):
+        frac = (omega * t / (2 * math.pi)) % 1.0
+        K._rhs(y, dy, frac, P, table, n_tab)
+        return dy.copy()
+
+    y0 = sim.state
+    fs = sim.params.sample_rate
+    t_eval = np.arange(int(seconds * fs)) / fs
+    t = time.perf_counter()
+    sol = solve_ivp(fun, (0.0, seconds), y0, method=method, rtol=1e-6, atol=1e-12,
+                    t_eval=t_eval)
+    wall = time.perf_counter() - t
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp({method}) failed: {sol.message}")
+    return seconds / wall, sol.nfev
+
+
+def convergence(cfg, settle_s: float = 0.5, coarse: int = 4, fine: int = 8):
+    """Max relative change of the line amplitudes when the step is halved, per case."""
+    fs = cfg.params.sample_rate
+    g = cfg.params.geometry
+    rows = []
+    for m in FRICTION_MODELS:
+        for s in SEVERITIES:
+            amps = {}
+            for sub in (coarse, fine):
+                sim = GearboxSimulator(cfg.params.with_(substeps=sub),
+                                       cfg.condition.with_(friction_model=m, severity=s,
+                                                           sensor_noise=0.0))
+                n = synchronous_length(fs, sim.shaft_frequency, g.teeth_pinion, g.teeth_gear)
+                sim.advance(int(settle_s * fs))
+                x = sim.advance(n).acc.T
+                f = line_frequencies(sim.mesh_frequency, sim.shaft_frequency)
+                amps[sub] = line_amplitudes(x, fs, f.ravel()).reshape(6, 3, 3)
+            a, b = amps[coarse], amps[fine]
+            # compare the lines that exist: x channels only with friction,
+            # sidebands only with a broken tooth
+            channels = [c for c, name in enumerate(ACC_COLUMNS)
+                        if m != "none" or not name.endswith("_x")]
+            cols = [0, 1, 2] if s > 0 else [1]
+            rel = np.abs(a / b - 1)[np.ix_(channels, range(3), cols)]
+            worst = np.unravel_index(np.argmax(rel), rel.shape)
+            rows.append((m, s, float(rel.max()), ACC_COLUMNS[channels[worst[0]]],
+                         worst[1] + 1, ("lower", "mesh", "upper")[cols[worst[2]]],
+                         float(b[np.ix_(channels, range(3), cols)][worst])))
+    return rows
+
+
+def run_benchmark(config=None, seconds: float = 10.0, scipy_seconds: float = 0.01,
+                  quick: bool = False):
+    cfg = load_config(config)
+    if quick:
+        seconds, scipy_seconds = min(seconds, 1.5), min(scipy_seconds, 0.002)
+    p = cfg.params
+    print(f"gear_sim_ros integrator benchmark: {p.sample_rate:g} Hz output, "
+          f"friction={cfg.condition.friction_model}, severity={cfg.condition.severity:g}, "
+          f"{cfg.condition.speed * 60 / 2 / math.pi:g} rpm (one core)")
+    sim = GearboxSimulator(p, cfg.condition)
+    print(f"  natural frequencies [Hz]: "
+          + ", ".join(f"{f:.0f}" for f in sim.natural_frequencies()))
+    ours = _rtf(sim, seconds)
+    print(f"  ours, RK4 x{p.substeps} substeps + anti-alias FIR : {ours:8.2f} x real time")
+    plain = _rtf(GearboxSimulator(p.with_(substeps=8), cfg.condition), seconds / 2)
+    print(f"  same kernel, RK4 x8 substeps             : {plain:8.2f} x real time")
+    base = {}
+    for method in ("RK45", "LSODA"):
+        rtf, nfev = _scipy_rtf(sim, scipy_seconds, method)
+        base[method] = rtf
+        print(f"  scipy solve_ivp {method:<5} (rtol 1e-6)       : {rtf:8.5f} x real time "
+              f"({nfev} evaluations for {scipy_seconds * 1e3:g} ms)")
+    print(f"  ratio ours / RK4 x8        : {ours / plain:8.2f}")
+    for method, rtf in base.items():
+        print(f"  ratio ours / solve_ivp {method:<5}: {ours / rtf:8.0f}")
+    print(f"  target: >= 20 x real time -> {'met' if ours >= 20 else 'NOT met'}")
+
+    t = []
+    for s in (0.5, 1.0, 0.25, 0.75, 0.0):
+        t0 = time.perf_counter()
+        sim.set_condition(severity=s, friction_model="ehl")
+        t.append(time.perf_counter() - t0)
+    print(f"  condition change (table rebuild): median {np.median(t) * 1e3:.1f} ms, "
+          f"max {max(t) * 1e3:.1f} ms (target < 50 ms)")
+
+    if quick:
+        print("  convergence: skipped (--quick)")
+        return
+    print("  convergence, step halved (4 -> 8 substeps): max relative change of the "
+          "amplitudes at 1-3 x f_m and f_m -/+ f_r")
+    rows = convergence(cfg)
+    for m, s, rel, ch, k, side, amp in rows:
+        print(f"    {m:<7} severity {s:4.0%}: {rel * 100:6.3f} %   "
+              f"(worst: {ch}, harmonic {k}, {side}, {amp:.2e} m/s^2)")
+    worst = max(r[2] for r in rows)
+    print(f"  convergence target < 1 %: worst {worst * 100:.3f} % -> "
+          f"{'met' if worst < 0.01 else 'NOT met'}")
+
+
+if __name__ == "__main__":
+    run_benchmark()
