@@ -77,13 +77,61 @@ def _guard(fn, args) -> int:
         return 130
 
 
+#: subcommands that are ROS nodes: gear-sim NAME [--ros-args ...]
+NODE_COMMANDS = {
+    "simulator": ("the simulator node: real-time virtual accelerometers",
+                  "gear_sim_ros.ros.simulator_node"),
+    "pipeline": ("the monitoring pipeline: simulator, diagnostics and recorder in one process",
+                 "gear_sim_ros.ros.pipeline"),
+}
+
+
+def node_help(name: str) -> str:
+    from .config import read_parameters
+    from .parameters import STREAM, STREAM_DEFAULTS, condition_specs
+    help_, module = NODE_COMMANDS[name]
+    defaults, path = read_parameters(None)
+    lines = [f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
+             "", help_ + ".", "",
+             "ROS arguments are passed through, for example:",
+             f"  gear-sim {name} --ros-args -p severity:=0.5 -p friction_model:=coulomb",
+             f"  gear-sim {name} --ros-args --params-file {path}", "",
+             "parameters (change live with 'ros2 param set', except read-only ones):"]
+    specs = condition_specs(int(defaults["geometry"]["teeth_pinion"])) + STREAM
+    for s in specs:
+        rng = f" [{s.low:g}, {s.high:g}]" if s.low is not None else ""
+        if s.choices:
+            rng = " {" + ", ".join(s.choices) + "}"
+        d = defaults.get(s.name, STREAM_DEFAULTS.get(s.name))
+        ro = " (read-only)" if s.read_only else ""
+        lines.append(f"  {s.name:<22} {s.type.__name__:<5}{rng:<18} default {d!r}{ro}")
+        lines.append(f"      {s.description}")
+    lines.append("  geometry.*, model.*, sampling.*: read-only model parameters, see "
+                 f"{path}")
+    return "\n".join(lines)
+
+
+def _run_node(name: str, rest: list) -> int:
+    import importlib
+    if rest[:1] in (["-h"], ["--help"]):
+        print(node_help(name))
+        return 0
+    module = importlib.import_module(NODE_COMMANDS[name][1])
+    return module.main([f"gear-sim {name}"] + rest)
+
+
 def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in NODE_COMMANDS:
+        return _run_node(argv[0], argv[1:])
     parser = argparse.ArgumentParser(
         prog="gear-sim",
         description="Virtual helical gearbox with tooth breakage and friction "
                     "(10-DOF model of 'Frictional Effects on the Diagnostics of Helical "
                     "Gear Tooth Defects').")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (help_, _module) in NODE_COMMANDS.items():
+        sub.add_parser(name, help=help_ + " (gear-sim %s --help)" % name, add_help=False)
     for name, (help_, build, _) in COMMANDS.items():
         build(sub.add_parser(name, help=help_, description=help_))
     args = parser.parse_args(argv)

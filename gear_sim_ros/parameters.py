@@ -1,0 +1,94 @@
+"""The simulator's parameters: names, types, ranges, descriptions (no rclpy).
+
+One table drives the ROS parameter declarations (descriptors with ranges),
+the validation, and the README's parameter list. Defaults come from the
+shipped ``config/gear_sim.yaml``. Condition parameters can change while the
+simulator runs; the others are read-only (they would need a restart).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .config import GEOMETRY_KEYS, MODEL_KEYS, SAMPLING_KEYS
+from .physics.friction import FRICTION_MODELS
+from .physics.model import RPM, Condition
+
+_R = Condition.RANGES
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    type: type            # bool, int, float, str, or list (of floats)
+    description: str
+    low: float | None = None
+    high: float | None = None
+    read_only: bool = False
+    choices: tuple = ()
+
+
+def condition_specs(teeth_pinion: int) -> tuple[ParamSpec, ...]:
+    """Parameters of the operating condition (they may change while running)."""
+    broken = ParamSpec("broken_tooth", int, "index of the broken pinion tooth (tooth 0 enters "
+                       "the mesh at pinion angle 0)", 0, teeth_pinion - 1)
+    return tuple(broken if s.name == "broken_tooth" else s for s in _CONDITION)
+
+
+_CONDITION = (
+    ParamSpec("friction_model", str, "tooth friction model: " + " | ".join(FRICTION_MODELS),
+              choices=FRICTION_MODELS),
+    ParamSpec("broken_tooth", int, "index of the broken pinion tooth (tooth 0 enters the mesh "
+              "at pinion angle 0)", 0, 57),
+    ParamSpec("severity", float, "fraction of the broken tooth's face width lost, 0 (healthy) "
+              "to 1 (missing tooth)", *_R["severity"]),
+    ParamSpec("speed_rpm", float, "input (pinion) speed set point, rpm",
+              _R["speed"][0] / RPM, _R["speed"][1] / RPM),
+    ParamSpec("load_torque_nm", float, "brake torque on the output shaft, N m", *_R["load_torque"]),
+    ParamSpec("viscosity_mpas", float, "lubricant inlet dynamic viscosity, mPa s",
+              _R["viscosity"][0] * 1e3, _R["viscosity"][1] * 1e3),
+    ParamSpec("roughness_um", float, "composite RMS surface roughness, um",
+              _R["roughness"][0] * 1e6, _R["roughness"][1] * 1e6),
+    ParamSpec("coulomb_mu", float, "friction coefficient of the coulomb model; < 0: the mean "
+              "EHL mu over the path of contact (the paper's choice)", -1.0, _R["coulomb_mu"][1]),
+    ParamSpec("sensor_noise", float, "white noise added to each accelerometer, m/s^2 RMS",
+              *_R["sensor_noise"]),
+)
+STREAM = (
+    ParamSpec("real_time_factor", float, "simulated seconds per wall second (1 = real time)",
+              0.01, 100.0),
+    ParamSpec("block_size", int, "samples per published block", 16, 65536),
+    ParamSpec("publish_ground_truth", bool, "publish the ground-truth table topic"),
+    ParamSpec("seed", int, "seed of the sensor noise", 0, 2 ** 31 - 1, read_only=True),
+    ParamSpec("scenario_file", str, "YAML file of condition changes in simulated time "
+              "(empty: none)", read_only=True),
+    ParamSpec("frame_id", str, "frame of the accelerometers (header.frame_id)", read_only=True),
+)
+STREAM_DEFAULTS = {"real_time_factor": 1.0, "block_size": 512, "publish_ground_truth": True,
+                   "scenario_file": "", "frame_id": "gearbox"}
+
+
+def fixed_specs(values: dict) -> list[ParamSpec]:
+    """Read-only model parameters (``geometry.*``, ``model.*``, ``sampling.*``)."""
+    out = []
+    for group, keys in (("geometry", GEOMETRY_KEYS), ("model", MODEL_KEYS),
+                        ("sampling", SAMPLING_KEYS)):
+        for k in keys:
+            v = values.get(group, {}).get(k)
+            t = list if isinstance(v, list) else int if isinstance(v, int) and \
+                not isinstance(v, bool) else float
+            out.append(ParamSpec(f"{group}.{k}", t, f"{group} parameter {k} (see "
+                                 "config/gear_sim.yaml for its source); needs a restart",
+                                 read_only=True))
+    return out
+
+
+def check_value(spec: ParamSpec, value) -> str | None:
+    """None if ``value`` is allowed for ``spec``, else the reason (names value and range)."""
+    if spec.choices and value not in spec.choices:
+        return f"{spec.name} = {value!r} is not allowed: one of {', '.join(spec.choices)}"
+    if spec.low is not None and spec.type in (int, float):
+        if not (spec.low <= value <= spec.high):
+            return (f"{spec.name} = {value!r} is not allowed: must lie in "
+                    f"[{spec.low:g}, {spec.high:g}]")
+    return None

@@ -1,0 +1,80 @@
+"""Conversions between the plain modules and ROS messages."""
+
+from __future__ import annotations
+
+import array
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from sensor_msgs.msg import PointCloud2, PointField
+
+from ..physics.friction import FRICTION_MODELS
+from ..physics.model import Condition
+from ..table import pack, read_columns, read_table  # noqa: F401  (re-exported)
+
+LEVELS = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
+          "ERROR": DiagnosticStatus.ERROR, "STALE": DiagnosticStatus.STALE}
+
+
+def time_msg(ns: int) -> Time:
+    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
+
+
+def table_msg(columns: dict, stamp_ns: int, frame_id: str) -> PointCloud2:
+    """A PointCloud2 in the table convention (see :mod:`gear_sim_ros.table`)."""
+    fields, step, rows, data = pack(columns)
+    msg = PointCloud2()
+    msg.header.stamp = time_msg(stamp_ns)
+    msg.header.frame_id = frame_id
+    msg.height = 1
+    msg.width = rows
+    msg.fields = [PointField(name=n, offset=o, datatype=d, count=1) for n, o, d in fields]
+    msg.is_bigendian = False
+    msg.point_step = step
+    msg.row_step = step * rows
+    msg.data = array.array("B", data)
+    msg.is_dense = True
+    return msg
+
+
+def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
+                      coulomb_mu_used: float) -> dict:
+    """One-row table of an operating condition (the ground-truth labels).
+
+    ``friction_model`` is a code: 0 none, 1 coulomb, 2 ehl; ``sample_index`` the
+    first sample it holds for; ``coulomb_mu`` the mu the coulomb model uses
+    (NaN for the other models).
+    """
+    d = cond.describe()
+    f8 = lambda v: np.array([v], dtype=np.float64)  # noqa: E731
+    return {
+        "sample_index": f8(sample_index),
+        "sample_rate_hz": f8(sample_rate),
+        "friction_model": np.array([FRICTION_MODELS.index(cond.friction_model)], np.uint8),
+        "broken_tooth": np.array([d["broken_tooth"]], np.int32),
+        "severity": f8(d["severity"]),
+        "speed_rpm": f8(d["speed_rpm"]),
+        "load_torque_nm": f8(d["load_torque_nm"]),
+        "viscosity_mpas": f8(d["viscosity_mpas"]),
+        "roughness_um": f8(d["roughness_um"]),
+        "coulomb_mu": f8(coulomb_mu_used),
+        "sensor_noise": f8(d["sensor_noise"]),
+    }
+
+
+def status(name: str, hardware_id: str, level: str, message: str, values: dict) -> DiagnosticStatus:
+    """A REP 107 DiagnosticStatus; values become KeyValue strings."""
+    st = DiagnosticStatus()
+    st.level = LEVELS[level]
+    st.name = name
+    st.message = message
+    st.hardware_id = hardware_id
+    st.values = [KeyValue(key=k, value=_fmt(v)) for k, v in values.items()]
+    return st
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)

@@ -1,0 +1,302 @@
+"""Simulator node: the gear model in real time, publishing virtual accelerometers.
+
+Topics (relative names, so ``-r __ns:=/rig1`` moves them):
+
+* ``gearbox/vibration``   sensor_msgs/PointCloud2, table convention: one block
+  of ``block_size`` samples, columns pinion_x..gear_z (float32 m/s^2),
+  pinion_angle, gear_angle (float32 rad; tooth 0 of the pinion enters mesh at
+  angle 0); ``header.stamp`` = simulated time of the first sample.
+* ``gearbox/ground_truth`` same stamps, columns pinion_speed, gear_speed
+  (rad/s), mesh_force (N), transmission_error (m), mesh_stiffness (N/m),
+  friction_force (N) (when ``publish_ground_truth``).
+* ``gearbox/condition``   one-row table of the operating condition, transient
+  local (latched), published at start and at every change, stamped with the
+  first sample it holds for.
+* ``/clock``              rosgraph_msgs/Clock, simulated time after each block.
+* ``/diagnostics``        REP 107, about 1 Hz: stream timing and condition.
+
+The node paces on the steady (wall) clock; the plain module
+:class:`~gear_sim_ros.stream.VibrationStream` does the work.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_profile_sensor_data)
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import PointCloud2
+
+from ..config import CONDITION_KEYS, NODE, parse_parameters, read_parameters
+from ..errors import GearSimError
+from ..parameters import STREAM, STREAM_DEFAULTS, ParamSpec, check_value, condition_specs, \
+    fixed_specs
+from ..physics.simulator import ACC_COLUMNS, GearboxSimulator
+from ..scenario import Scenario
+from ..stream import VibrationStream
+from ..table import stamp_ns
+from .messages import condition_columns, status, table_msg, time_msg
+
+TRUTH = ("pinion_speed", "gear_speed", "mesh_force", "transmission_error", "mesh_stiffness",
+         "friction_force")
+
+#: QoS of the sample streams: reliable, so a recorder loses nothing
+STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+#: QoS of the condition topic: latched
+LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: /clock as rclcpp publishes it
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+    if spec.low is not None and spec.type is float:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                     to_value=float(spec.high), step=0.0)]
+    elif spec.low is not None and spec.type is int:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=1)]
+    if spec.choices:
+        d.additional_constraints = "one of: " + ", ".join(spec.choices)
+    return d
+
+
+class SimulatorNode(Node):
+    """Thin shell: parameters <-> VibrationStream, blocks -> messages."""
+
+    def __init__(self, name: str = NODE, **kwargs):
+        super().__init__(name, **kwargs)
+        defaults, _ = read_parameters(None)
+        geometry_teeth = int(defaults["geometry"]["teeth_pinion"])
+        self._cond_specs = {s.name: s for s in condition_specs(geometry_teeth)}
+        self._stream_specs = {s.name: s for s in STREAM}
+        fixed = fixed_specs(defaults)
+        for s in self._cond_specs.values():
+            self.declare_parameter(s.name, _default(defaults, s), descriptor(s))
+        for s in self._stream_specs.values():
+            self.declare_parameter(s.name, defaults.get(s.name, STREAM_DEFAULTS.get(s.name)),
+                                   descriptor(s))
+        for s in fixed:
+            group, key = s.name.split(".", 1)
+            self.declare_parameter(s.name, defaults[group][key], descriptor(s))
+
+        values = {k: self.get_parameter(k).value for k in CONDITION_KEYS}
+        values["seed"] = self.get_parameter("seed").value
+        for s in fixed:
+            group, key = s.name.split(".", 1)
+            values.setdefault(group, {})[key] = self.get_parameter(s.name).value
+        cfg = parse_parameters(values, "parameters of " + self.get_name())
+        self.sim = GearboxSimulator(cfg.params, cfg.condition, seed=cfg.seed)
+        scenario_path = self.get_parameter("scenario_file").value
+        scenario = Scenario.load(scenario_path, cfg.condition) if scenario_path else None
+        self.stream = VibrationStream(self.sim, scenario)
+        self.fs = cfg.params.sample_rate
+        self.frame_id = self.get_parameter("frame_id").value
+        self.rtf = float(self.get_parameter("real_time_factor").value)
+        self.block_size = int(self.get_parameter("block_size").value)
+        self.publish_truth = bool(self.get_parameter("publish_ground_truth").value)
+
+        self.pub_vib = self.create_publisher(PointCloud2, "gearbox/vibration", STREAM_QOS)
+        self.pub_truth = self.create_publisher(PointCloud2, "gearbox/ground_truth", STREAM_QOS)
+        self.pub_cond = self.create_publisher(PointCloud2, "gearbox/condition", LATCHED_QOS)
+        self.pub_clock = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._anchor_wall = time.monotonic()
+        self._anchor_index = 0
+        self.blocks = 0
+        self.max_lag_s = 0.0
+        self._behind_since = None
+        self._cpu0 = (time.process_time(), time.monotonic(), 0)
+        self._rtf_achieved = float("nan")
+        self._cpu = float("nan")
+        self.timer = self.create_timer(self._period(), self._tick, clock=self.steady)
+        self.diag_timer = self.create_timer(1.0, self._diagnostics, clock=self.steady)
+        c = self.sim.condition.describe()
+        self.get_logger().info(
+            f"simulating at {self.fs:g} Hz, {self.block_size} samples per block, "
+            f"real_time_factor {self.rtf:g}; friction {c['friction_model']}, tooth "
+            f"{c['broken_tooth']} severity {c['severity']:g}, {c['speed_rpm']:g} rpm, "
+            f"{c['load_torque_nm']:g} N m" + (f"; scenario {scenario_path}" if scenario else ""))
+
+    # --- parameters -------------------------------------------------------------
+    def _validate(self, params) -> SetParametersResult:
+        changes = {}
+        for p in params:
+            spec = self._cond_specs.get(p.name) or self._stream_specs.get(p.name)
+            if spec is None:
+                continue          # read-only ones are refused by rclpy itself
+            reason = check_value(spec, p.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+            if p.name in self._cond_specs:
+                changes[p.name] = p.value
+        if changes:
+            try:
+                # validated against the condition the next block would start with
+                from ..scenario import apply_changes
+                apply_changes(self.stream.condition, changes).check_for(self.sim.params.geometry)
+            except GearSimError as e:
+                return SetParametersResult(successful=False, reason=str(e))
+        return SetParametersResult(successful=True)
+
+    def _apply(self, params):
+        changes = {p.name: p.value for p in params if p.name in self._cond_specs}
+        if changes:
+            new = self.stream.request(**changes)
+            self.get_logger().info(f"condition change at the next block: {changes}")
+            del new
+        for p in params:
+            if p.name == "real_time_factor":
+                self._reanchor()
+                self.rtf = float(p.value)
+                self.timer.timer_period_ns = int(self._period() * 1e9)
+            elif p.name == "block_size":
+                self.block_size = int(p.value)
+                self.timer.timer_period_ns = int(self._period() * 1e9)
+            elif p.name == "publish_ground_truth":
+                self.publish_truth = bool(p.value)
+
+    # --- streaming -------------------------------------------------------------
+    def _period(self) -> float:
+        """Timer period: one block of wall time, at least 2 ms."""
+        return max(self.block_size / self.fs / self.rtf, 0.002)
+
+    def _reanchor(self):
+        self._anchor_wall = time.monotonic()
+        self._anchor_index = self.sim.sample_index
+
+    def _due_index(self) -> int:
+        return self._anchor_index + int((time.monotonic() - self._anchor_wall) * self.rtf * self.fs)
+
+    def _tick(self):
+        burst = 0
+        while self._due_index() - self.sim.sample_index >= self.block_size and burst < 16:
+            self.publish_block(self.block_size)
+            burst += 1
+        lag_s = (self._due_index() - self.sim.sample_index) / self.fs
+        self.max_lag_s = max(self.max_lag_s, lag_s)
+        if lag_s > max(4 * self.block_size / self.fs, 0.1):
+            if self._behind_since is None:
+                self._behind_since = time.monotonic()
+            self.get_logger().warning(
+                f"cannot keep up with real_time_factor {self.rtf:g}: the stream is "
+                f"{lag_s:.2f} s of simulated time behind the wall clock",
+                throttle_duration_sec=5.0)
+        else:
+            self._behind_since = None
+
+    def publish_block(self, n: int):
+        sb = self.stream.next_block(n)
+        b = sb.block
+        t_ns = stamp_ns(b.start_index, self.fs)
+        for index, cond in sb.changes:
+            cols = condition_columns(cond, index, self.fs, self.sim.table.coulomb_mu)
+            self.pub_cond.publish(table_msg(cols, stamp_ns(index, self.fs), self.frame_id))
+        cols = {name: b.acc[:, i].astype(np.float32) for i, name in enumerate(ACC_COLUMNS)}
+        cols["pinion_angle"] = b.column("pinion_angle").astype(np.float32)
+        cols["gear_angle"] = b.column("gear_angle").astype(np.float32)
+        self.pub_vib.publish(table_msg(cols, t_ns, self.frame_id))
+        if self.publish_truth:
+            truth = {k: b.column(k).astype(np.float32) for k in TRUTH}
+            self.pub_truth.publish(table_msg(truth, t_ns, self.frame_id))
+        self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
+                                                                 self.fs))))
+        self.blocks += 1
+
+    # --- diagnostics -------------------------------------------------------------
+    def _diagnostics(self):
+        cpu0, wall0, idx0 = self._cpu0
+        cpu1, wall1, idx1 = time.process_time(), time.monotonic(), self.sim.sample_index
+        if wall1 > wall0:
+            self._cpu = (cpu1 - cpu0) / (wall1 - wall0)
+            self._rtf_achieved = (idx1 - idx0) / self.fs / (wall1 - wall0)
+        self._cpu0 = (cpu1, wall1, idx1)
+        lag_s = (self._due_index() - self.sim.sample_index) / self.fs
+        behind = self._behind_since is not None
+        name = self.get_name()
+        stream = status(
+            f"{name}: stream", self.frame_id, "WARN" if behind else "OK",
+            (f"behind real time by {lag_s:.2f} s (cannot keep up with real_time_factor "
+             f"{self.rtf:g})") if behind else
+            f"streaming at {self._rtf_achieved:.2f} x real time",
+            {"real_time_factor": self.rtf, "achieved_real_time_factor": self._rtf_achieved,
+             "lag_s": lag_s, "max_lag_s": self.max_lag_s, "blocks": self.blocks,
+             "sim_time_s": self.sim.time, "sample_rate_hz": self.fs,
+             "block_size": self.block_size, "process_cpu_fraction": self._cpu})
+        c = self.sim.condition.describe()
+        cond = status(
+            f"{name}: condition", self.frame_id, "OK",
+            f"{c['friction_model']} friction, tooth {c['broken_tooth']} severity "
+            f"{c['severity']:g}, {c['speed_rpm']:g} rpm, {c['load_torque_nm']:g} N m",
+            {k: v for k, v in c.items()})
+        msg = DiagnosticArray(status=[stream, cond])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(msg)
+
+
+def _default(defaults: dict, spec: ParamSpec):
+    v = defaults.get(spec.name)
+    if spec.type is float:
+        return float(v)
+    if spec.type is int:
+        return int(v)
+    return v
+
+
+def run(node_factories, argv=None, prog="gear_sim_ros"):
+    """Init rclpy, build the nodes, spin them (multi-threaded when several),
+    and shut down cleanly on Ctrl-C or SIGTERM. Returns an exit code."""
+    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+    rclpy.init(args=argv)
+    nodes = []
+    code = 0
+    try:
+        for make in node_factories:
+            nodes.append(make())
+        executor = MultiThreadedExecutor(num_threads=max(2, len(nodes) + 1))
+        for n in nodes:
+            executor.add_node(n)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except GearSimError as e:
+        print(f"{prog}: error: {e}", file=sys.stderr)
+        code = 2
+    except rclpy.exceptions.InvalidParameterValueException as e:
+        print(f"{prog}: error: {e}", file=sys.stderr)
+        code = 2
+    finally:
+        for n in reversed(nodes):
+            close = getattr(n, "close", None)
+            if close:
+                close()
+            n.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def main(argv=None):
+    return run([SimulatorNode], argv if argv is not None else sys.argv, prog="simulator")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
