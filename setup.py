@@ -18,6 +18,9 @@ package_name = "gear_sim_ros"
 
 # ROS executable name -> gear-sim subcommand
 ROS_EXECUTABLES = {
+    "simulator": "gear_sim_ros.ros.simulator_node:main",
+    "diagnostics": "gear_sim_ros.ros.diagnostics_node:main",
+    "pipeline": "gear_sim_ros.ros.pipeline:main",
     "study": "gear_sim_ros.cli:study_main",
     "bench": "gear_sim_ros.cli:bench_main",
 }

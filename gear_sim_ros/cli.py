@@ -81,6 +81,8 @@ def _guard(fn, args) -> int:
 NODE_COMMANDS = {
     "simulator": ("the simulator node: real-time virtual accelerometers",
                   "gear_sim_ros.ros.simulator_node"),
+    "diagnostics": ("the diagnostics node: windowed-FFT gear indicators on /diagnostics",
+                    "gear_sim_ros.ros.diagnostics_node"),
     "pipeline": ("the monitoring pipeline: simulator, diagnostics and recorder in one process",
                  "gear_sim_ros.ros.pipeline"),
 }
@@ -91,6 +93,13 @@ def node_help(name: str) -> str:
     from .parameters import STREAM, STREAM_DEFAULTS, condition_specs
     help_, module = NODE_COMMANDS[name]
     defaults, path = read_parameters(None)
+    if name == "diagnostics":
+        return "\n".join([
+            f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
+            "", help_ + ".", "", "parameters: window_s, hop_s, window, n_harmonics, "
+            "n_sidebands, channels, threshold_names, threshold_warn, threshold_error, "
+            "stale_timeout_s, hardware_id, teeth_pinion, teeth_gear, speed_rpm",
+            "(see the README, 'Diagnostics node', for ranges and defaults)"])
     lines = [f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
              "", help_ + ".", "",
              "ROS arguments are passed through, for example:",

@@ -8,6 +8,7 @@ sine reads 1.0), in the unit of ``x``.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from scipy.signal import get_window
@@ -15,12 +16,18 @@ from scipy.signal import get_window
 WINDOWS = ("rect", "hann", "flattop")
 
 
+@lru_cache(maxsize=16)
+def _window(name: str, n: int) -> np.ndarray:
+    w = np.ones(n) if name == "rect" else get_window(name, n, fftbins=True)
+    w.setflags(write=False)
+    return w
+
+
 def window(name: str, n: int) -> np.ndarray:
+    """The window (periodic form, read-only), cached per length."""
     if name not in WINDOWS:
         raise ValueError(f"window = {name!r} is not allowed: one of {', '.join(WINDOWS)}")
-    if name == "rect":
-        return np.ones(n)
-    return get_window("hann" if name == "hann" else "flattop", n, fftbins=True)
+    return _window(name, int(n))
 
 
 def amplitude_spectrum(x, fs: float, win: str = "hann"):
@@ -74,3 +81,64 @@ def synchronous_length(fs: float, shaft_hz: float, teeth_pinion: int, teeth_gear
     if n > max_samples:
         raise ValueError(f"a synchronous record needs {n:.0f} samples, over {max_samples}")
     return int(round(n))
+
+
+def welch_amplitude_spectrum(x, fs: float, nperseg: int, overlap: float = 0.5,
+                             win: str = "hann"):
+    """Amplitude spectrum averaged over segments (Welch): (freqs, amplitudes).
+
+    Segment powers are averaged, then the square root taken, so a stationary
+    sinusoid keeps its peak amplitude and noise is smoothed.
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.shape[-1]
+    if not 0 <= overlap < 1:
+        raise ValueError(f"overlap = {overlap!r} is not allowed: must lie in [0, 1)")
+    if nperseg > n:
+        raise ValueError(f"nperseg = {nperseg} is longer than the record ({n} samples)")
+    hop = max(1, int(round(nperseg * (1 - overlap))))
+    starts = range(0, n - nperseg + 1, hop)
+    power = None
+    for s in starts:
+        f, a = amplitude_spectrum(x[..., s:s + nperseg], fs, win)
+        power = a ** 2 if power is None else power + a ** 2
+    return f, np.sqrt(power / len(starts))
+
+
+def interpolated_peak(freqs, amp, f_expected: float, win: str = "hann", search_bins: int = 2):
+    """Frequency and amplitude of the line nearest ``f_expected`` in an amplitude spectrum.
+
+    The largest bin within +/- ``search_bins`` is refined with its larger
+    neighbour by the window's own interpolation (rect: Jain; hann: Grandke),
+    so a line between two bins is not under-read by scalloping (up to 3.9 dB
+    rect, 1.4 dB Hann). The flat-top window has < 0.02 dB scalloping and is
+    read at its peak bin. ``amp`` may have leading channel axes.
+    Returns (f, A) arrays of shape ``amp.shape[:-1]``.
+    """
+    amp = np.asarray(amp, dtype=float)
+    df = freqs[1] - freqs[0]
+    k0 = int(round(f_expected / df))
+    lo, hi = max(k0 - search_bins, 1), min(k0 + search_bins, amp.shape[-1] - 2)
+    seg = amp[..., lo:hi + 1]
+    k = lo + np.argmax(seg, axis=-1)
+    a_k = np.take_along_axis(amp, k[..., None], -1)[..., 0]
+    a_r = np.take_along_axis(amp, (k + 1)[..., None], -1)[..., 0]
+    a_l = np.take_along_axis(amp, (k - 1)[..., None], -1)[..., 0]
+    right = a_r >= a_l
+    a_n = np.where(right, a_r, a_l)
+    sign = np.where(right, 1.0, -1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alpha = np.where(a_k > 0, a_n / a_k, 0.0)
+        if win == "hann":
+            d = np.clip((2 * alpha - 1) / (alpha + 1), 0.0, 0.5)
+            # amplitude of a Hann-windowed tone d bins off its bin centre
+            gain = np.where(d > 1e-9, np.sinc(d) / (1 - d ** 2), 1.0)
+        elif win == "rect":
+            d = np.clip(alpha / (1 + alpha), 0.0, 0.5)
+            gain = np.sinc(d)
+        elif win == "flattop":
+            d = np.zeros_like(alpha)
+            gain = np.ones_like(alpha)
+        else:
+            raise ValueError(f"window = {win!r} is not allowed: one of {', '.join(WINDOWS)}")
+    return (k + sign * d) * df, a_k / gain

@@ -161,9 +161,8 @@ class SimulatorNode(Node):
     def _apply(self, params):
         changes = {p.name: p.value for p in params if p.name in self._cond_specs}
         if changes:
-            new = self.stream.request(**changes)
+            self.stream.request(**changes)
             self.get_logger().info(f"condition change at the next block: {changes}")
-            del new
         for p in params:
             if p.name == "real_time_factor":
                 self._reanchor()
@@ -263,28 +262,36 @@ def _default(defaults: dict, spec: ParamSpec):
 
 
 def run(node_factories, argv=None, prog="gear_sim_ros"):
-    """Init rclpy, build the nodes, spin them (multi-threaded when several),
-    and shut down cleanly on Ctrl-C or SIGTERM. Returns an exit code."""
-    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+    """Init rclpy, build the nodes, spin them, and shut down cleanly on Ctrl-C or
+    SIGTERM (each node's ``close()`` runs first, so a recorder finishes its
+    file). Returns an exit code.
+
+    One single-threaded executor serves all nodes: rclpy's
+    MultiThreadedExecutor busy-spins while a timer callback runs (rclpy issue
+    #1223) and starved the simulator to a few per cent of real time here; the
+    callbacks hold the GIL anyway, so threads would not run them in parallel.
+    """
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     rclpy.init(args=argv)
     nodes = []
     code = 0
+    executor = SingleThreadedExecutor()
     try:
         for make in node_factories:
             nodes.append(make())
-        executor = MultiThreadedExecutor(num_threads=max(2, len(nodes) + 1))
-        for n in nodes:
-            executor.add_node(n)
+            executor.add_node(nodes[-1])
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except GearSimError as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         code = 2
-    except rclpy.exceptions.InvalidParameterValueException as e:
+    except (rclpy.exceptions.InvalidParameterValueException,
+            rclpy.exceptions.ParameterException) as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         code = 2
     finally:
+        executor.shutdown(timeout_sec=1.0)
         for n in reversed(nodes):
             close = getattr(n, "close", None)
             if close:

@@ -1,0 +1,251 @@
+"""Gear condition indicators from vibration windows (no rclpy).
+
+Spectral indicators per channel and window, for the first ``n_harmonics``
+mesh harmonics k f_m (f_m = z1 f_pinion):
+
+* ``mesh_k``        amplitude at k f_m (peak, unit of the signal);
+* ``lsb_k_n`` / ``usb_k_n``  sidebands at k f_m -/+ n f_r, n = 1..n_sidebands
+  (f_r: the pinion's rate, the shaft of the simulated fault);
+* ``si_k``          sideband index: mean of the two first-order sidebands;
+* ``ser_k``         sideband energy ratio: sum of six sidebands per side over
+  the mesh line (GE Bently's definition);
+
+time-domain indicators on the raw window: ``rms``, ``kurtosis`` (Gaussian 3,
+sine 1.5), ``crest_factor`` (peak over RMS); and, when the shaft angle is
+given, on the time-synchronous average (TSA) over the window's whole pinion
+revolutions, the classic metrics (Lebold et al. 2000, "Review of vibration
+analysis methods for gearbox diagnostics and prognostics"):
+
+* ``fm0``  peak-to-peak of the TSA over the sum of its mesh-harmonic amplitudes;
+* ``fm4``, ``m6a``, ``m8a``  normalised 4th, 6th, 8th moments of the
+  difference signal (TSA minus shaft orders, mesh harmonics and their first
+  sidebands): 3, 15, 105 for Gaussian noise;
+* ``na4``  4th moment of the residual (TSA minus shaft orders and mesh
+  harmonics) over the squared *mean variance of all residuals so far*
+  (the running history NA4 keeps; :class:`NA4History`);
+* ``energy_ratio``  RMS of the difference signal over RMS of the regular
+  meshing components.
+
+Window length: Hann needs 10 bins between a line and its sideband for the
+interpolated amplitudes to be within 0.5 %, so a window must hold at least
+:data:`MIN_SIDEBAND_BINS` periods of the slower shaft
+(:func:`minimum_window`). When the shaft speed is known and the record can
+hold whole turns of both shafts, :func:`synchronous_window` picks that length
+so every order falls on a bin.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .spectrum import WINDOWS, amplitude_spectrum, interpolated_peak
+
+MIN_SIDEBAND_BINS = 10
+
+
+def minimum_window(shaft_hz_slow: float) -> float:
+    """Shortest window [s] that resolves sidebands at the slower shaft's rate."""
+    return MIN_SIDEBAND_BINS / shaft_hz_slow
+
+
+def synchronous_window(fs: float, pinion_hz: float, z1: int, z2: int, at_least: float) -> int | None:
+    """Samples in the shortest window >= ``at_least`` s holding whole turns of both
+    shafts, or None when no whole number of samples does (within 1e-6)."""
+    revs = z2 // math.gcd(z1, z2)
+    period = revs / pinion_hz
+    k = max(1, math.ceil(at_least / period - 1e-9))
+    n = fs * period * k
+    if abs(n - round(n)) > 1e-6 * n:
+        return None
+    return int(round(n))
+
+
+def kurtosis(x, axis=-1):
+    """Non-excess kurtosis E[(x-m)^4]/E[(x-m)^2]^2 (Gaussian 3, sine 1.5)."""
+    return normalised_moment(x, 4, axis)
+
+
+def normalised_moment(x, order: int, axis=-1):
+    """N^(k/2-1) sum (x-m)^k / (sum (x-m)^2)^(k/2): FM4 (k=4), M6A (6), M8A (8).
+
+    Even orders only; powers by repeated multiplication (numpy's float pow is
+    ten times slower).
+    """
+    if order % 2 or order < 2:
+        raise ValueError(f"order = {order} is not allowed: an even number >= 2")
+    d = x - np.mean(x, axis=axis, keepdims=True)
+    d2 = d * d
+    p = d2
+    for _ in range(order // 2 - 1):
+        p = p * d2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.mean(p, axis=axis) / np.mean(d2, axis=axis) ** (order // 2)
+
+
+# --- time-synchronous averaging -------------------------------------------------------
+
+def tsa(x, angle, points_per_rev: int = 1024):
+    """Time-synchronous average over whole pinion revolutions.
+
+    x: (..., n) signal; angle: (n,) shaft angle [rad] (wrapped or not).
+    Returns (tsa (..., points_per_rev), revolutions averaged); revolutions 0
+    when the window holds no whole turn. Resamples each channel on a uniform
+    angle grid by linear interpolation of the unwrapped angle.
+    """
+    x = np.asarray(x, dtype=float)
+    theta = np.unwrap(np.asarray(angle, dtype=float))
+    if theta[-1] < theta[0]:
+        theta = -theta
+    start = math.ceil(theta[0] / (2 * math.pi)) * 2 * math.pi
+    revs = int((theta[-1] - start) // (2 * math.pi))
+    if revs < 1:
+        return np.zeros(x.shape[:-1] + (points_per_rev,)), 0
+    grid = start + np.arange(revs * points_per_rev) * (2 * math.pi / points_per_rev)
+    flat = x.reshape(-1, x.shape[-1])
+    res = np.stack([np.interp(grid, theta, ch) for ch in flat])
+    avg = res.reshape(flat.shape[0], revs, points_per_rev).mean(axis=1)
+    return avg.reshape(x.shape[:-1] + (points_per_rev,)), revs
+
+
+def _orders_removed(avg, keep_mask):
+    spec = np.fft.rfft(avg, axis=-1)
+    spec[..., ~keep_mask] = 0.0
+    return np.fft.irfft(spec, avg.shape[-1], axis=-1)
+
+
+def tsa_metrics(avg, z1: int, n_harmonics: int = 3, history: "NA4History | None" = None) -> dict:
+    """FM0, FM4, M6A, M8A, NA4, energy ratio of a TSA (..., points_per_rev)."""
+    n = avg.shape[-1]
+    orders = np.arange(n // 2 + 1)
+    mesh = (orders % z1 == 0) & (orders > 0)
+    first_sb = ((orders % z1 == 1) | (orders % z1 == z1 - 1)) & (orders > 1)
+    shaft = (orders >= 1) & (orders <= 2)        # shaft orders 1, 2
+    regular = mesh | shaft | (first_sb & (orders < z1 * (n_harmonics + 1)))
+    # keep everything but the regular components -> difference signal
+    difference = _orders_removed(avg, ~regular & (orders > 0))
+    residual = _orders_removed(avg, ~(mesh | shaft) & (orders > 0))
+    regular_sig = _orders_removed(avg, mesh | first_sb)
+    spec_amp = np.abs(np.fft.rfft(avg, axis=-1)) * 2 / n
+    mesh_sum = spec_amp[..., mesh][..., :n_harmonics].sum(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = {
+            "fm0": np.ptp(avg, axis=-1) / mesh_sum,
+            "fm4": normalised_moment(difference, 4),
+            "m6a": normalised_moment(difference, 6),
+            "m8a": normalised_moment(difference, 8),
+            "energy_ratio": np.sqrt(np.mean(difference ** 2, axis=-1)
+                                    / np.mean(regular_sig ** 2, axis=-1)),
+        }
+        if history is not None:
+            out["na4"] = history.update(residual)
+    return out
+
+
+@dataclass
+class NA4History:
+    """Running history of residual variances for NA4 (Zakrajsek 1993).
+
+    NA4 normalises the current residual's 4th moment by the square of the
+    mean variance of all residual records seen so far, so it grows as damage
+    grows instead of adapting to it. ``reset()`` starts a new baseline.
+    """
+
+    variances: list = field(default_factory=list)
+
+    def update(self, residual):
+        d = residual - residual.mean(axis=-1, keepdims=True)
+        d2 = d * d
+        var = np.mean(d2, axis=-1)
+        self.variances.append(var)
+        mean_var = np.mean(self.variances, axis=0)
+        return np.mean(d2 * d2, axis=-1) / (mean_var * mean_var)
+
+    def reset(self):
+        self.variances.clear()
+
+
+# --- the engine --------------------------------------------------------------------------
+
+@dataclass
+class GearSpec:
+    teeth_pinion: int
+    teeth_gear: int
+
+
+class IndicatorEngine:
+    """Computes every indicator of a window of multi-channel vibration.
+
+    ``compute(x, fs, pinion_hz, angle=None)`` with x (channels, n) returns a
+    dict of name -> array (channels,). The window must resolve the sidebands
+    (:func:`minimum_window`); a shorter one raises ValueError naming the
+    minimum.
+    """
+
+    def __init__(self, gear: GearSpec, n_harmonics: int = 3, n_sidebands: int = 3,
+                 window: str = "hann", tsa_points: int = 2048):
+        if window not in WINDOWS:
+            raise ValueError(f"window = {window!r} is not allowed: one of {', '.join(WINDOWS)}")
+        if not 1 <= n_harmonics <= 10:
+            raise ValueError(f"n_harmonics = {n_harmonics} is not allowed: must lie in [1, 10]")
+        if not 1 <= n_sidebands <= 6:
+            raise ValueError(f"n_sidebands = {n_sidebands} is not allowed: must lie in [1, 6]")
+        self.gear = gear
+        self.n_harmonics = n_harmonics
+        self.n_sidebands = n_sidebands
+        self.window = window
+        self.tsa_points = tsa_points
+        self.na4 = NA4History()
+
+    def names(self, with_tsa: bool = True) -> list[str]:
+        out = ["rms", "kurtosis", "crest_factor"]
+        for k in range(1, self.n_harmonics + 1):
+            out.append(f"mesh_{k}")
+            out += [f"lsb_{k}_{n}" for n in range(1, self.n_sidebands + 1)]
+            out += [f"usb_{k}_{n}" for n in range(1, self.n_sidebands + 1)]
+            out += [f"si_{k}", f"ser_{k}"]
+        if with_tsa:
+            out += ["fm0", "fm4", "m6a", "m8a", "na4", "energy_ratio"]
+        return out
+
+    def check_window(self, n: int, fs: float, pinion_hz: float):
+        gear_hz = pinion_hz * self.gear.teeth_pinion / self.gear.teeth_gear
+        need = minimum_window(min(pinion_hz, gear_hz))
+        if n / fs < need * (1 - 1e-9):
+            raise ValueError(f"window of {n / fs:.3f} s is too short to resolve sidebands at "
+                             f"{min(pinion_hz, gear_hz):.2f} Hz: it needs at least "
+                             f"{need:.3f} s ({math.ceil(need * fs)} samples)")
+
+    def compute(self, x, fs: float, pinion_hz: float, angle=None) -> dict:
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        self.check_window(x.shape[-1], fs, pinion_hz)
+        out = {}
+        d = x - x.mean(axis=-1, keepdims=True)
+        rms = np.sqrt(np.mean(d ** 2, axis=-1))
+        out["rms"] = rms
+        out["kurtosis"] = kurtosis(x)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out["crest_factor"] = np.max(np.abs(d), axis=-1) / rms
+        freqs, amp = amplitude_spectrum(x, fs, self.window)
+        fm = self.gear.teeth_pinion * pinion_hz
+        for k in range(1, self.n_harmonics + 1):
+            _, mesh = interpolated_peak(freqs, amp, k * fm, self.window)
+            out[f"mesh_{k}"] = mesh
+            side = {}
+            for n in range(1, 7):
+                side[-n] = interpolated_peak(freqs, amp, k * fm - n * pinion_hz, self.window)[1]
+                side[n] = interpolated_peak(freqs, amp, k * fm + n * pinion_hz, self.window)[1]
+            for n in range(1, self.n_sidebands + 1):
+                out[f"lsb_{k}_{n}"] = side[-n]
+                out[f"usb_{k}_{n}"] = side[n]
+            out[f"si_{k}"] = 0.5 * (side[-1] + side[1])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out[f"ser_{k}"] = sum(side[-n] + side[n] for n in range(1, 7)) / mesh
+        if angle is not None:
+            avg, revs = tsa(x, angle, self.tsa_points)
+            if revs >= 1:
+                out.update(tsa_metrics(avg, self.gear.teeth_pinion, self.n_harmonics, self.na4))
+            out["tsa_revolutions"] = np.full(x.shape[0], revs, dtype=float)
+        return out

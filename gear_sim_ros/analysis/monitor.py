@@ -1,0 +1,148 @@
+"""Rolling-window monitoring of a block stream (no rclpy).
+
+:class:`WindowedMonitor` is fed the blocks of a vibration stream (stamp and
+columns, as :func:`gear_sim_ros.table.read_columns` gives them) and returns
+an indicator set every ``hop`` samples over the last ``window`` samples. It
+checks contiguity from the stamps alone: a gap (a dropped block) is reported
+and the window restarts after it, so no window is ever computed across one.
+The diagnostics node and the offline analysis both use it, so they give the
+same values on the same data.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..table import GapDetector
+from .indicators import GearSpec, IndicatorEngine
+
+ACC_CHANNELS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
+
+
+@dataclass
+class WindowResult:
+    t_start: float                 # s, first sample of the window
+    t_end: float                   # s, one past the last sample
+    pinion_hz: float               # shaft rate used (from the angle column or given)
+    channels: tuple
+    values: dict                   # indicator -> (channels,) array
+
+    def flat(self) -> dict:
+        """``{"<channel>.<indicator>": value}``: one row of the indicator table."""
+        out = {}
+        for name, v in self.values.items():
+            for c, ch in enumerate(self.channels):
+                out[f"{ch}.{name}"] = float(v[c])
+        return out
+
+
+@dataclass
+class MonitorEvents:
+    results: list = field(default_factory=list)
+    gaps: list = field(default_factory=list)       # (stamp_ns, missing samples)
+
+
+class WindowedMonitor:
+    def __init__(self, gear: GearSpec, sample_rate: float | None, window_s: float = 1.0,
+                 hop_s: float = 0.5, channels=ACC_CHANNELS, window: str = "hann",
+                 n_harmonics: int = 3, n_sidebands: int = 3, speed_hz: float | None = None):
+        if not window_s > 0:
+            raise ValueError(f"window_s = {window_s!r} is not allowed: must be > 0")
+        if not hop_s > 0:
+            raise ValueError(f"hop_s = {hop_s!r} is not allowed: must be > 0")
+        self.engine = IndicatorEngine(gear, n_harmonics, n_sidebands, window)
+        self.gear = gear
+        self.window_s, self.hop_s = float(window_s), float(hop_s)
+        self.channels = tuple(channels)
+        self.speed_hz = speed_hz
+        self.gaps = GapDetector(sample_rate)
+        self._pending = None           # first block, while the rate is unknown
+        self.windows = 0
+        self.reset()
+
+    @property
+    def sample_rate(self):
+        return self.gaps.sample_rate
+
+    def check(self, pinion_hz: float, fs: float | None = None):
+        """Raise ValueError if the window cannot resolve the sidebands at this speed."""
+        fs = fs or self.sample_rate or 51200.0
+        self.engine.check_window(int(round(self.window_s * fs)), fs, pinion_hz)
+
+    def reset(self):
+        """Forget the buffered samples (after a gap): the next window starts afresh."""
+        self._buf = None
+        self._fill = 0
+        self._base = 0          # samples since the reset at buffer position 0
+        self._next_end = None   # end (samples since reset) of the next window
+        self._t0_ns = None      # stamp of sample 0 since the reset
+
+    def feed(self, stamp_ns: int, columns: dict) -> MonitorEvents:
+        """Add one block; returns the windows it completes and any gap before it."""
+        ev = MonitorEvents()
+        n = len(columns[self.channels[0]])
+        missing = self.gaps.check(stamp_ns, n)
+        if missing != 0:
+            ev.gaps.append((stamp_ns, missing))
+            self.reset()
+            self._pending = None
+        if self.sample_rate is None:   # rate not known yet: wait for the second block
+            self._pending = (stamp_ns, columns)
+            return ev
+        if self._pending is not None:
+            ev.results += self._feed(*self._pending)
+            self._pending = None
+        ev.results += self._feed(stamp_ns, columns)
+        return ev
+
+    def _feed(self, stamp_ns: int, columns: dict) -> list:
+        fs = self.sample_rate
+        win = int(round(self.window_s * fs))
+        hop = max(1, int(round(self.hop_s * fs)))
+        data = np.stack([np.asarray(columns[c], dtype=float) for c in self.channels])
+        angle = columns.get("pinion_angle")
+        rows = len(self.channels) + (angle is not None)
+        if angle is not None:
+            data = np.vstack([data, np.asarray(angle, dtype=float)[None, :]])
+        n = data.shape[1]
+        if self._buf is None or self._buf.shape[0] != rows:
+            self._buf = np.empty((rows, 2 * win + n))
+            self._fill, self._base, self._next_end = 0, 0, win
+            self._t0_ns = stamp_ns
+        if self._buf.shape[1] - self._fill < n:
+            # keep the last window's worth, drop the rest (amortised: once per window)
+            keep = min(win, self._fill)
+            self._buf[:, :keep] = self._buf[:, self._fill - keep:self._fill]
+            self._base += self._fill - keep
+            self._fill = keep
+            if self._buf.shape[1] - self._fill < n:
+                self._buf = np.concatenate(
+                    [self._buf[:, :self._fill], np.empty((rows, win + n))], axis=1)
+        self._buf[:, self._fill:self._fill + n] = data
+        self._fill += n
+        out = []
+        while self._next_end <= self._base + self._fill:
+            b = self._next_end - self._base
+            out.append(self._compute(b - win, b, fs, angle is not None))
+            self._next_end += hop
+            self.windows += 1
+        return out
+
+    def _compute(self, a: int, b: int, fs: float, have_angle: bool) -> WindowResult:
+        nch = len(self.channels)
+        x = self._buf[:nch, a:b]
+        angle = self._buf[nch, a:b] if have_angle else None
+        if have_angle:
+            turns = np.unwrap(angle)
+            pinion_hz = abs(turns[-1] - turns[0]) / (2 * math.pi) * fs / (b - a - 1)
+        else:
+            pinion_hz = self.speed_hz
+        if pinion_hz is None:
+            raise ValueError("no shaft speed: the stream has no pinion_angle column and no "
+                             "speed was given")
+        values = self.engine.compute(x, fs, pinion_hz, angle)
+        t_start = self._t0_ns / 1e9 + (self._base + a) / fs
+        return WindowResult(t_start, t_start + (b - a) / fs, pinion_hz, self.channels, values)

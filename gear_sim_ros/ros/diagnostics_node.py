@@ -1,0 +1,261 @@
+"""Diagnostics node: windowed-FFT gear indicators from the vibration stream.
+
+Subscribes ``gearbox/vibration`` (table convention) and ``gearbox/condition``;
+for every window (``window_s`` long, every ``hop_s``) publishes
+
+* ``/diagnostics`` (REP 107): one DiagnosticStatus per channel, named
+  ``"<node name>: <channel>"``, level from the thresholds, a one-line message
+  and every indicator as a KeyValue; plus ``"<node name>: stream"``, which
+  reports gaps and turns STALE when the stream stops;
+* ``gearbox/indicators``: the same values typed, one-row table with columns
+  ``t_start``, ``t_end`` (s), ``pinion_hz`` and ``<channel>.<indicator>``,
+  stamped with the window's first sample.
+
+The work is done by :class:`gear_sim_ros.analysis.monitor.WindowedMonitor`.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from sensor_msgs.msg import PointCloud2
+
+from ..analysis.indicators import GearSpec, minimum_window
+from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor
+from ..analysis.spectrum import WINDOWS
+from ..config import read_parameters
+from ..table import read_columns, stamp_to_ns
+from .messages import status, table_msg
+from .simulator_node import LATCHED_QOS, STREAM_QOS, run
+
+DEFAULT_THRESHOLDS = {"fm4": (4.0, 8.0), "ser_1": (0.3, 0.6)}
+
+
+def _range(lo, hi, integer=False):
+    if integer:
+        return {"integer_range": [IntegerRange(from_value=lo, to_value=hi, step=1)]}
+    return {"floating_point_range": [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]}
+
+
+class DiagnosticsNode(Node):
+    def __init__(self, name: str = "gear_diagnostics", **kwargs):
+        super().__init__(name, **kwargs)
+        defaults, _ = read_parameters(None)
+        geo = defaults["geometry"]
+        P = ParameterDescriptor
+        self.declare_parameter("window_s", 1.0, P(
+            description="window length, s; must resolve sidebands at the slower shaft's rate "
+                        "(10 of its periods)", **_range(0.01, 60.0)))
+        self.declare_parameter("hop_s", 0.5, P(description="time between windows, s",
+                                                **_range(0.01, 600.0)))
+        self.declare_parameter("window", "hann", P(
+            description="FFT window: " + " | ".join(WINDOWS), additional_constraints=
+            "one of: " + ", ".join(WINDOWS)))
+        self.declare_parameter("n_harmonics", 3, P(description="mesh harmonics analysed",
+                                                     **_range(1, 10, True)))
+        self.declare_parameter("n_sidebands", 3, P(description="sidebands per side reported",
+                                                     **_range(1, 6, True)))
+        self.declare_parameter("channels", list(ACC_CHANNELS), P(
+            description="vibration columns analysed", read_only=True))
+        self.declare_parameter("threshold_names", list(DEFAULT_THRESHOLDS), P(
+            description="indicators with alarm levels"))
+        self.declare_parameter("threshold_warn", [v[0] for v in DEFAULT_THRESHOLDS.values()],
+                               P(description="WARN level of each threshold_names entry"))
+        self.declare_parameter("threshold_error", [v[1] for v in DEFAULT_THRESHOLDS.values()],
+                               P(description="ERROR level of each threshold_names entry"))
+        self.declare_parameter("stale_timeout_s", 2.0, P(
+            description="wall seconds without data before the stream is STALE",
+            **_range(0.1, 600.0)))
+        self.declare_parameter("hardware_id", "gearbox", P(description="REP 107 hardware_id"))
+        self.declare_parameter("teeth_pinion", int(geo["teeth_pinion"]), P(
+            description="pinion teeth (the gear data the indicators use)", read_only=True,
+            **_range(5, 1000, True)))
+        self.declare_parameter("teeth_gear", int(geo["teeth_gear"]), P(
+            description="gear teeth", read_only=True, **_range(5, 1000, True)))
+        self.declare_parameter("speed_rpm", float(defaults["speed_rpm"]), P(
+            description="pinion speed used until the stream or the condition topic gives "
+                        "one, rpm", **_range(10.0, 6000.0)))
+
+        g = lambda n: self.get_parameter(n).value  # noqa: E731
+        self.gear = GearSpec(int(g("teeth_pinion")), int(g("teeth_gear")))
+        self.channels = tuple(g("channels"))
+        self.thresholds = self._thresholds(g("threshold_names"), g("threshold_warn"),
+                                           g("threshold_error"))
+        self.pinion_hz = float(g("speed_rpm")) / 60.0
+        self.sample_rate = None
+        self.monitor = self._make_monitor(g("window_s"), g("hop_s"), g("window"),
+                                          g("n_harmonics"), g("n_sidebands"))
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+
+        self.create_subscription(PointCloud2, "gearbox/vibration", self._on_block, STREAM_QOS)
+        self.create_subscription(PointCloud2, "gearbox/condition", self._on_condition,
+                                 LATCHED_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.pub_ind = self.create_publisher(PointCloud2, "gearbox/indicators", 10)
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.last_data = None
+        self.gap_count = 0
+        self.missing_samples = 0
+        self.blocks = 0
+        self.windows = 0
+        self.last_window_ms = float("nan")
+        self.create_timer(1.0, self._stream_status, clock=self.steady)
+
+    # --- parameters -------------------------------------------------------------
+    def _make_monitor(self, window_s, hop_s, win, n_h, n_sb):
+        m = WindowedMonitor(self.gear, self.sample_rate, window_s, hop_s, self.channels, win,
+                            n_h, n_sb, speed_hz=self.pinion_hz)
+        return m
+
+    def _thresholds(self, names, warn, error):
+        if not (len(names) == len(warn) == len(error)):
+            raise ValueError(f"threshold_names ({len(names)}), threshold_warn ({len(warn)}) "
+                             f"and threshold_error ({len(error)}) must have equal lengths")
+        return {n: (float(w), float(e)) for n, w, e in zip(names, warn, error)}
+
+    def _validate(self, params) -> SetParametersResult:
+        cur = {n: self.get_parameter(n).value for n in (
+            "window_s", "hop_s", "window", "n_harmonics", "n_sidebands", "threshold_names",
+            "threshold_warn", "threshold_error")}
+        cur.update({p.name: p.value for p in params})
+        if cur["window"] not in WINDOWS:
+            return SetParametersResult(successful=False, reason=(
+                f"window = {cur['window']!r} is not allowed: one of {', '.join(WINDOWS)}"))
+        slow = min(self.pinion_hz, self.pinion_hz * self.gear.teeth_pinion / self.gear.teeth_gear)
+        need = minimum_window(slow)
+        if cur["window_s"] < need:
+            return SetParametersResult(successful=False, reason=(
+                f"window_s = {cur['window_s']:g} is too short to resolve sidebands at "
+                f"{slow:.2f} Hz: it needs at least {need:.3f} s"))
+        try:
+            self._thresholds(cur["threshold_names"], cur["threshold_warn"],
+                             cur["threshold_error"])
+        except ValueError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        return SetParametersResult(successful=True)
+
+    def _apply(self, params):
+        g = lambda n: self.get_parameter(n).value  # noqa: E731
+        names = {p.name for p in params}
+        if names & {"threshold_names", "threshold_warn", "threshold_error"}:
+            self.thresholds = self._thresholds(g("threshold_names"), g("threshold_warn"),
+                                               g("threshold_error"))
+        if names & {"window_s", "hop_s", "window", "n_harmonics", "n_sidebands"}:
+            self.monitor = self._make_monitor(g("window_s"), g("hop_s"), g("window"),
+                                              g("n_harmonics"), g("n_sidebands"))
+            self.get_logger().info(f"analysis restarted: {sorted(names)} changed")
+        if "speed_rpm" in names:
+            self.pinion_hz = float(g("speed_rpm")) / 60.0
+            self.monitor.speed_hz = self.pinion_hz
+
+    # --- data --------------------------------------------------------------------
+    def _on_condition(self, msg):
+        row = read_columns(msg)
+        self.pinion_hz = float(row["speed_rpm"][0]) / 60.0
+        self.monitor.speed_hz = self.pinion_hz
+        fs = float(row["sample_rate_hz"][0])
+        if self.sample_rate != fs:
+            self.sample_rate = fs
+            if self.monitor.gaps.sample_rate is None:
+                self.monitor.gaps.sample_rate = fs
+
+    def _on_block(self, msg):
+        self.last_data = time.monotonic()
+        self.blocks += 1
+        cols = read_columns(msg)
+        missing = [c for c in self.channels if c not in cols]
+        if missing:
+            self.get_logger().error(f"vibration stream has no column {missing[0]!r}; "
+                                    f"columns: {', '.join(cols)}", throttle_duration_sec=10.0)
+            return
+        t0 = time.perf_counter()
+        try:
+            ev = self.monitor.feed(stamp_to_ns(msg.header.stamp), cols)
+        except ValueError as e:
+            self.get_logger().error(str(e), throttle_duration_sec=10.0)
+            return
+        for stamp, n in ev.gaps:
+            self.gap_count += 1
+            self.missing_samples += n
+            self.get_logger().warning(
+                f"gap in the vibration stream at t = {stamp / 1e9:.4f} s: {n} samples missing;"
+                " the window restarts after it")
+        for r in ev.results:
+            self.windows += 1
+            self.publish_result(r, msg.header.frame_id)
+        if ev.results:
+            self.last_window_ms = (time.perf_counter() - t0) * 1e3 / len(ev.results)
+
+    def level_of(self, values: dict, c: int) -> tuple[str, list]:
+        level, hits = "OK", []
+        for name, (warn, err) in self.thresholds.items():
+            if name not in values:
+                continue
+            v = float(values[name][c])
+            if v >= err:
+                level = "ERROR"
+                hits.append(f"{name} {v:.3g} >= {err:g}")
+            elif v >= warn:
+                level = "WARN" if level == "OK" else level
+                hits.append(f"{name} {v:.3g} >= {warn:g}")
+        return level, hits
+
+    def publish_result(self, r, frame_id: str):
+        row = {"t_start": np.array([r.t_start]), "t_end": np.array([r.t_end]),
+               "pinion_hz": np.array([r.pinion_hz])}
+        row.update({k: np.array([v]) for k, v in r.flat().items()})
+        stamp = int(round(r.t_start * 1e9))
+        self.pub_ind.publish(table_msg(row, stamp, frame_id))
+        name = self.get_name()
+        hw = self.get_parameter("hardware_id").value
+        statuses = []
+        for c, ch in enumerate(r.channels):
+            level, hits = self.level_of(r.values, c)
+            v = r.values
+            summary = (f"SER1 {v['ser_1'][c]:.3g}, SI1 {v['si_1'][c]:.3g} m/s^2"
+                       + (f", FM4 {v['fm4'][c]:.3g}" if "fm4" in v else "")
+                       + f", RMS {v['rms'][c]:.3g} m/s^2")
+            msg = summary + (" - " + "; ".join(hits) if hits else "")
+            values = {"t_start_s": r.t_start, "t_end_s": r.t_end, "pinion_hz": r.pinion_hz}
+            values.update({k: float(arr[c]) for k, arr in v.items()})
+            statuses.append(status(f"{name}: {ch}", hw, level, msg, values))
+        arr = DiagnosticArray(status=statuses)
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(arr)
+
+    def _stream_status(self):
+        name = self.get_name()
+        hw = self.get_parameter("hardware_id").value
+        timeout = self.get_parameter("stale_timeout_s").value
+        idle = None if self.last_data is None else time.monotonic() - self.last_data
+        values = {"blocks": self.blocks, "windows": self.windows, "gaps": self.gap_count,
+                  "missing_samples": self.missing_samples,
+                  "window_processing_ms": self.last_window_ms,
+                  "sample_rate_hz": self.monitor.sample_rate or float("nan")}
+        if idle is None or idle > timeout:
+            level, text = "STALE", ("no vibration data yet" if idle is None else
+                                    f"no vibration data for {idle:.1f} s")
+        elif self.gap_count:
+            level, text = "WARN", (f"{self.gap_count} gap(s) in the stream, "
+                                   f"{self.missing_samples} samples missing")
+        else:
+            level, text = "OK", "receiving a contiguous stream"
+        arr = DiagnosticArray(status=[status(f"{name}: stream", hw, level, text, values)])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(arr)
+
+
+def main(argv=None):
+    return run([DiagnosticsNode], argv if argv is not None else sys.argv, prog="diagnostics")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
