@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from gear_sim_ros.analysis.indicators import GearSpec, IndicatorEngine
+from gear_sim_ros.analysis.monitor import ACC_CHANNELS, WindowedMonitor
+from gear_sim_ros.physics.simulator import GearboxSimulator
+from gear_sim_ros.table import GapDetector, stamp_ns
+
+FS = 51200.0
+
+
+def blocks(cfg, n_blocks, size=512, drop=(), **cond):
+    sim = GearboxSimulator(cfg.params, cfg.condition.with_(**cond))
+    for i in range(n_blocks):
+        b = sim.advance(size)
+        if i in drop:
+            continue
+        cols = {c: b.acc[:, j] for j, c in enumerate(ACC_CHANNELS)}
+        cols["pinion_angle"] = b.column("pinion_angle")
+        yield stamp_ns(b.start_index, FS), cols, b
+
+
+def test_windows_every_hop_and_same_values_as_the_engine_on_the_array(cfg):
+    mon = WindowedMonitor(GearSpec(58, 47), None, window_s=1.0, hop_s=0.5)
+    results, acc, ang = [], [], []
+    for stamp, cols, b in blocks(cfg, 250, severity=0.5):
+        results += mon.feed(stamp, cols).results
+        acc.append(b.acc)
+        ang.append(b.column("pinion_angle"))
+    assert [round(r.t_start, 6) for r in results] == [0.0, 0.5, 1.0, 1.5]
+    # offline: the same engine on the same samples gives the same values
+    x = np.concatenate(acc).T
+    a = np.concatenate(ang)
+    eng = IndicatorEngine(GearSpec(58, 47))
+    for r in results:
+        i0 = int(round(r.t_start * FS))
+        ref = eng.compute(x[:, i0:i0 + 51200], FS, r.pinion_hz, a[i0:i0 + 51200])
+        for name in ("ser_1", "mesh_2", "fm4", "rms", "kurtosis"):
+            assert np.allclose(r.values[name], ref[name], rtol=1e-12), name
+
+
+def test_speed_comes_from_the_angle_column(cfg):
+    mon = WindowedMonitor(GearSpec(58, 47), FS, window_s=0.5, hop_s=0.5)
+    out = []
+    for stamp, cols, _ in blocks(cfg, 60, speed=1200 * 2 * np.pi / 60):
+        out += mon.feed(stamp, cols).results
+    assert out and out[0].pinion_hz == pytest.approx(20.0, rel=1e-4)
+
+
+def test_a_gap_is_reported_and_no_window_spans_it(cfg):
+    mon = WindowedMonitor(GearSpec(58, 47), FS, window_s=0.5, hop_s=0.25)
+    results, gaps = [], []
+    for stamp, cols, _ in blocks(cfg, 200, drop={60}):
+        ev = mon.feed(stamp, cols)
+        results += ev.results
+        gaps += ev.gaps
+    gap_t = 61 * 512 / FS
+    assert gaps == [(stamp_ns(61 * 512, FS), 512)]
+    for r in results:
+        assert r.t_end <= 60 * 512 / FS + 1e-9 or r.t_start >= gap_t - 1e-9
+
+
+def test_gap_detector_estimates_the_rate_from_stamps():
+    g = GapDetector()
+    for k in range(5):
+        assert g.check(stamp_ns(k * 1024, FS), 1024) == 0
+    assert g.sample_rate == pytest.approx(FS)
+    assert g.check(stamp_ns(7 * 1024, FS), 1024) == 2 * 1024
+    assert g.gaps == 1

@@ -1,0 +1,279 @@
+"""The nodes in a real ROS graph: own rclpy Context, own domain, DDS on loopback."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from sensor_msgs.msg import PointCloud2  # noqa: E402
+
+from gear_sim_ros.ros.diagnostics_node import DiagnosticsNode  # noqa: E402
+from gear_sim_ros.ros.simulator_node import LATCHED_QOS, STREAM_QOS, SimulatorNode  # noqa: E402
+from gear_sim_ros.table import GapDetector, read_columns, stamp_to_ns  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+FS = 51200.0
+
+
+class Graph:
+    """An isolated ROS graph for one test."""
+
+    def __init__(self, args=None):
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, args=args,
+                   domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.nodes = []
+
+    def add(self, node):
+        self.nodes.append(node)
+        self.ex.add_node(node)
+        return node
+
+    def probe(self):
+        return self.add(Node("probe", context=self.ctx))
+
+    def spin_until(self, cond, timeout=20.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            self.ex.spin_once(timeout_sec=0.02)
+            if cond():
+                return True
+        return False
+
+    def close(self):
+        self.ex.shutdown()
+        for n in self.nodes:
+            n.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+@pytest.fixture
+def graph():
+    g = Graph()
+    yield g
+    g.close()
+
+
+def collect(probe, topic, qos, store):
+    probe.create_subscription(PointCloud2, topic, store.append, qos)
+
+
+def sim_node(graph, **params):
+    overrides = [Parameter(k, value=v) for k, v in params.items()]
+    return graph.add(SimulatorNode(context=graph.ctx, parameter_overrides=overrides))
+
+
+def test_stream_is_gapless_and_at_its_rate(graph):
+    sim = sim_node(graph, real_time_factor=3.0, block_size=1024)
+    probe = graph.probe()
+    vib, truth = [], []
+    collect(probe, "gearbox/vibration", STREAM_QOS, vib)
+    collect(probe, "gearbox/ground_truth", STREAM_QOS, truth)
+    assert graph.spin_until(lambda: len(vib) >= 60)
+    gd = GapDetector()
+    for m in vib:
+        assert gd.check(stamp_to_ns(m.header.stamp), m.width) == 0
+        assert m.width == 1024 and m.header.frame_id == "gearbox"
+    assert gd.gaps == 0
+    assert gd.sample_rate == pytest.approx(FS, rel=1e-9)
+    cols = read_columns(vib[5])
+    assert set(cols) >= {"pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z",
+                         "pinion_angle", "gear_angle"}
+    assert cols["pinion_y"].dtype == np.float32
+    # ground truth carries the same stamps
+    stamps_v = {stamp_to_ns(m.header.stamp) for m in vib}
+    assert {stamp_to_ns(m.header.stamp) for m in truth[:50]} <= stamps_v
+    assert sim.blocks >= 60
+
+
+def test_parameter_change_takes_effect_within_one_block(graph):
+    sim = sim_node(graph, real_time_factor=2.0)
+    probe = graph.probe()
+    vib, cond = [], []
+    collect(probe, "gearbox/vibration", STREAM_QOS, vib)
+    collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+    assert graph.spin_until(lambda: len(vib) >= 10 and cond)
+    assert read_columns(cond[0])["severity"][0] == 0.0
+    client = AsyncParameterClient(probe, sim.get_name())
+    assert client.wait_for_services(5.0)
+    sent_after = stamp_to_ns(vib[-1].header.stamp)
+    fut = client.set_parameters([Parameter("severity", value=0.75),
+                                 Parameter("friction_model", value="coulomb")])
+    assert graph.spin_until(fut.done)
+    assert all(r.successful for r in fut.result().results)
+    assert graph.spin_until(lambda: len(cond) >= 2)
+    c = read_columns(cond[-1])
+    assert c["severity"][0] == 0.75 and c["friction_model"][0] == 1   # coulomb
+    assert c["coulomb_mu"][0] > 0
+    # applied at a block boundary no later than two blocks after the request
+    # (one may already be on its way when the change arrives)
+    start = int(c["sample_index"][0])
+    assert start % 512 == 0
+    assert start * 1e9 / FS <= sent_after + 3 * 512 * 1e9 / FS
+
+
+def test_invalid_change_is_rejected_and_nothing_changes(graph):
+    sim = sim_node(graph, real_time_factor=2.0)
+    probe = graph.probe()
+    cond = []
+    collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+    assert graph.spin_until(lambda: len(cond) >= 1)
+    client = AsyncParameterClient(probe, sim.get_name())
+    assert client.wait_for_services(5.0)
+    for name, value, fragment in (("severity", 1.5, "1.5"), ("friction_model", "wet", "wet"),
+                                  ("speed_rpm", -100.0, "-100"), ("broken_tooth", 58, "58")):
+        fut = client.set_parameters([Parameter(name, value=value)])
+        assert graph.spin_until(fut.done)
+        r = fut.result().results[0]
+        assert not r.successful and fragment in r.reason, (name, r.reason)
+    fut = client.set_parameters([Parameter("sampling.sample_rate_hz", value=20000.0)])
+    assert graph.spin_until(fut.done)
+    assert not fut.result().results[0].successful       # read-only
+    graph.spin_until(lambda: False, timeout=0.3)
+    assert len(cond) == 1
+    assert sim.sim.condition.severity == 0.0 and sim.sim.condition.friction_model == "ehl"
+    assert sim.get_parameter("severity").value == 0.0
+
+
+def test_node_starts_from_a_parameters_file(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text("gear_simulator:\n  ros__parameters:\n    severity: 0.25\n"
+                 "    friction_model: none\n    block_size: 256\n")
+    g = Graph(args=["--ros-args", "--params-file", str(f)])
+    try:
+        sim = g.add(SimulatorNode(context=g.ctx))
+        probe = g.probe()
+        cond, vib = [], []
+        collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+        collect(probe, "gearbox/vibration", STREAM_QOS, vib)
+        assert g.spin_until(lambda: cond and len(vib) >= 3)
+        c = read_columns(cond[0])
+        assert c["severity"][0] == 0.25 and c["friction_model"][0] == 0
+        assert vib[0].width == 256
+        assert not np.any(read_columns(vib[-1])["pinion_x"])    # no friction, no x
+        del sim
+    finally:
+        g.close()
+
+
+def test_scenario_changes_at_the_exact_sample(graph, tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text("scenario:\n  - {time: 0.0301, severity: 1.0}\n")
+    sim_node(graph, real_time_factor=2.0, scenario_file=str(f))
+    probe = graph.probe()
+    cond = []
+    collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+    assert graph.spin_until(lambda: len(cond) >= 2)
+    c = read_columns(cond[1])
+    assert int(c["sample_index"][0]) == int(np.ceil(0.0301 * FS))
+    assert c["severity"][0] == 1.0
+
+
+def test_diagnostics_report_rep107_and_follow_the_fault(graph):
+    sim = sim_node(graph, real_time_factor=3.0, severity=0.0, sensor_noise=0.2)
+    diag = graph.add(DiagnosticsNode(context=graph.ctx, parameter_overrides=[
+        Parameter("window_s", value=0.5), Parameter("hop_s", value=0.5)]))
+    probe = graph.probe()
+    statuses, ind = [], []
+    probe.create_subscription(DiagnosticArray, "/diagnostics",
+                              lambda m: statuses.extend(m.status), 10)
+    collect(probe, "gearbox/indicators", 10, ind)
+    assert graph.spin_until(lambda: len(ind) >= 2 and any(
+        s.name == "gear_simulator: stream" for s in statuses))
+    names = {s.name for s in statuses}
+    assert "gear_diagnostics: pinion_y" in names and "gear_simulator: stream" in names
+    py = [s for s in statuses if s.name == "gear_diagnostics: pinion_y"][-1]
+    assert py.hardware_id == "gearbox" and py.level == b"\x00"
+    keys = {kv.key for kv in py.values}
+    assert {"ser_1", "fm4", "mesh_1", "lsb_1_1", "usb_1_1", "kurtosis"} <= keys
+    healthy = read_columns(ind[-1])
+    assert healthy["t_end"][0] - healthy["t_start"][0] == pytest.approx(0.5)
+    # switch on the fault, wait for windows that start after it
+    client = AsyncParameterClient(probe, sim.get_name())
+    assert client.wait_for_services(5.0)
+    fut = client.set_parameters([Parameter("severity", value=1.0)])
+    assert graph.spin_until(fut.done)
+    t_change = sim.sim.time
+    assert graph.spin_until(lambda: read_columns(ind[-1])["t_start"][0] > t_change + 0.05)
+    broken = read_columns(ind[-1])
+    assert broken["pinion_y.fm4"][0] > 2 * healthy["pinion_y.fm4"][0]
+    assert broken["pinion_y.ser_1"][0] > 2 * healthy["pinion_y.ser_1"][0]
+    graph.spin_until(lambda: [s for s in statuses if s.name.endswith("pinion_y")][-1].level
+                     == b"\x02", timeout=3.0)
+    assert [s for s in statuses if s.name.endswith("pinion_y")][-1].level == b"\x02"
+    assert diag.gap_count == 0
+
+
+def test_diagnostics_reject_a_window_too_short_and_go_stale(graph):
+    diag = graph.add(DiagnosticsNode(context=graph.ctx, parameter_overrides=[
+        Parameter("stale_timeout_s", value=0.3)]))
+    probe = graph.probe()
+    client = AsyncParameterClient(probe, diag.get_name())
+    assert client.wait_for_services(5.0)
+    fut = client.set_parameters([Parameter("window_s", value=0.1)])
+    assert graph.spin_until(fut.done)
+    r = fut.result().results[0]
+    assert not r.successful and "at least 0.400 s" in r.reason
+    statuses = []
+    probe.create_subscription(DiagnosticArray, "/diagnostics",
+                              lambda m: statuses.extend(m.status), 10)
+    assert graph.spin_until(lambda: any(s.name == "gear_diagnostics: stream"
+                                        for s in statuses), timeout=5)
+    st = [s for s in statuses if s.name == "gear_diagnostics: stream"][-1]
+    assert st.level == b"\x03"                 # STALE: no stream at all
+
+
+def test_diagnostics_detect_a_dropped_block(graph):
+    from gear_sim_ros.physics.simulator import GearboxSimulator
+    from gear_sim_ros.config import load_config
+    from gear_sim_ros.ros.messages import table_msg
+    diag = graph.add(DiagnosticsNode(context=graph.ctx, parameter_overrides=[
+        Parameter("window_s", value=0.5), Parameter("hop_s", value=0.25)]))
+    probe = graph.probe()
+    pub = probe.create_publisher(PointCloud2, "gearbox/vibration", STREAM_QOS)
+    ind = []
+    collect(probe, "gearbox/indicators", 10, ind)
+    cfg = load_config()
+    sim = GearboxSimulator(cfg.params, cfg.condition)
+    assert graph.spin_until(lambda: pub.get_subscription_count() >= 1, timeout=5)
+    for i in range(120):
+        b = sim.advance(512)
+        if i == 40:
+            continue
+        cols = {c: b.column(c).astype(np.float32) for c in
+                ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z",
+                 "pinion_angle")}
+        pub.publish(table_msg(cols, int(round(b.start_index * 1e9 / FS)), "gearbox"))
+        graph.ex.spin_once(timeout_sec=0.001)
+    graph.spin_until(lambda: diag.blocks >= 119, timeout=5)
+    assert diag.gap_count == 1 and diag.missing_samples == 512
+    graph.spin_until(lambda: False, timeout=0.3)
+    gap_start, gap_end = 40 * 512 / FS, 41 * 512 / FS
+    for m in ind:
+        c = read_columns(m)
+        assert c["t_end"][0] <= gap_start + 1e-9 or c["t_start"][0] >= gap_end - 1e-9
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_pipeline_shuts_down_cleanly(sig):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "pipeline"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                         cwd=ROOT)
+    time.sleep(4.0)
+    p.send_signal(sig)
+    out, err = p.communicate(timeout=20)
+    assert p.returncode == 0, err
+    assert "Traceback" not in err and "simulating at 51200 Hz" in err + out
