@@ -21,6 +21,10 @@ ROS_EXECUTABLES = {
     "simulator": "gear_sim_ros.ros.simulator_node:main",
     "diagnostics": "gear_sim_ros.ros.diagnostics_node:main",
     "pipeline": "gear_sim_ros.ros.pipeline:main",
+    "recorder": "gear_sim_ros.ros.recorder_node:main",
+    "replay": "gear_sim_ros.ros.replay_node:main",
+    "analyze": "gear_sim_ros.cli:analyze_main",
+    "recover": "gear_sim_ros.cli:recover_main",
     "study": "gear_sim_ros.cli:study_main",
     "bench": "gear_sim_ros.cli:bench_main",
 }

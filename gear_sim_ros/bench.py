@@ -145,5 +145,77 @@ def run_benchmark(config=None, seconds: float = 10.0, scipy_seconds: float = 0.0
           f"{'met' if worst < 0.01 else 'NOT met'}")
 
 
+def run_node_benchmark(seconds: float = 20.0):
+    """CPU share of a simulator node process at real_time_factor 1 (target < 25 %)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    print(f"simulator node at real_time_factor 1, {seconds:g} s, 51.2 kHz, 512-sample blocks")
+    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "simulator"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True)
+    # wait for start-up (imports, numba cache load), then measure a steady interval
+    line = p.stderr.readline()
+    t0 = time.monotonic()
+    cpu0 = _proc_cpu(p.pid)
+    time.sleep(seconds)
+    cpu1, t1 = _proc_cpu(p.pid), time.monotonic()
+    p.send_signal(signal.SIGINT)
+    p.wait(timeout=30)
+    share = (cpu1 - cpu0) / (t1 - t0)
+    # baseline in this process: the bare integration of the same simulated time
+    cfg = load_config()
+    sim = GearboxSimulator(cfg.params, cfg.condition)
+    sim.advance(1000)
+    c = time.process_time()
+    for _ in range(int(seconds * cfg.params.sample_rate / 512)):
+        sim.advance(512)
+    bare = (time.process_time() - c) / seconds
+    print(f"  node process CPU           : {share * 100:6.1f} % of one core  (target < 25 %)"
+          f" -> {'met' if share < 0.25 else 'NOT met'}")
+    print(f"  bare integration, same data: {bare * 100:6.1f} % of one core")
+    print(f"  ratio node / bare          : {share / bare:6.2f}  (messages, DDS, timers)")
+    if "simulating" not in line:
+        print(f"  (node said: {line.strip()})")
+
+
+def _proc_cpu(pid: int) -> float:
+    """User + system CPU seconds of a process, from /proc."""
+    import os
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    tick = os.sysconf("SC_CLK_TCK")
+    return (int(fields[11]) + int(fields[12])) / tick
+
+
+def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20):
+    """Time to process one window of six channels, against the window's duration."""
+    from .analysis.indicators import GearSpec, IndicatorEngine
+    cfg = load_config()
+    fs = cfg.params.sample_rate
+    sim = GearboxSimulator(cfg.params, cfg.condition.with_(severity=0.5, sensor_noise=0.2))
+    n = int(window_s * fs)
+    b = sim.advance(n)
+    x, angle = b.acc.T.copy(), b.column("pinion_angle")
+    eng = IndicatorEngine(GearSpec(cfg.params.geometry.teeth_pinion,
+                                   cfg.params.geometry.teeth_gear))
+    eng.compute(x, fs, 25.0, angle)
+    t = time.perf_counter()
+    for _ in range(windows):
+        eng.compute(x, fs, 25.0, angle)
+    per = (time.perf_counter() - t) / windows
+    t = time.perf_counter()
+    for _ in range(windows):
+        np.fft.rfft(x, axis=-1)
+    fft = (time.perf_counter() - t) / windows
+    print(f"diagnostics: one {window_s:g} s window, 6 channels at {fs:g} Hz")
+    print(f"  all indicators (spectral + TSA metrics): {per * 1e3:7.2f} ms = "
+          f"{per / window_s * 100:.2f} % of the window (target < 2 %) -> "
+          f"{'met' if per / window_s < 0.02 else 'NOT met'}")
+    print(f"  baseline: one bare rfft of the window  : {fft * 1e3:7.2f} ms; ratio {per / fft:.1f}")
+
+
 if __name__ == "__main__":
     run_benchmark()

@@ -27,6 +27,9 @@ def _study_parser(p: argparse.ArgumentParser):
 
 
 def _bench_parser(p: argparse.ArgumentParser):
+    p.add_argument("what", nargs="?", default="integrator",
+                   choices=("integrator", "node", "diagnostics", "all"),
+                   help="what to benchmark (default: %(default)s)")
     p.add_argument("--config", metavar="FILE", help="parameters file")
     p.add_argument("--seconds", type=float, default=10.0, metavar="S",
                    help="simulated seconds timed for our integrator (default: %(default)s)")
@@ -34,6 +37,54 @@ def _bench_parser(p: argparse.ArgumentParser):
                    help="simulated seconds timed for solve_ivp (default: %(default)s)")
     p.add_argument("--quick", action="store_true",
                    help="short runs, for a smoke test (figures are less precise)")
+
+
+def _analyze_parser(p: argparse.ArgumentParser):
+    p.add_argument("file", help="MCAP recording (from the recorder or the pipeline)")
+    p.add_argument("--out", default="analysis_out", metavar="DIR",
+                   help="folder for the plots and tables (default: %(default)s)")
+    p.add_argument("--channel", default="pinion_y", help="channel of the spectrum, spectrogram "
+                   "and trend plots (default: %(default)s; the CSV holds all)")
+    p.add_argument("--window", type=float, default=1.0, metavar="S",
+                   help="window length, s (default: %(default)s)")
+    p.add_argument("--hop", type=float, default=0.5, metavar="S",
+                   help="time between windows, s (default: %(default)s)")
+
+
+def _recover_parser(p: argparse.ArgumentParser):
+    p.add_argument("file", help="a recording cut short (e.g. the recorder was killed)")
+    p.add_argument("output", help="new MCAP file to write")
+    p.add_argument("--overwrite", action="store_true", help="replace OUTPUT if it exists")
+
+
+def _info_parser(p: argparse.ArgumentParser):
+    p.add_argument("file", help="MCAP recording")
+
+
+def _run_analyze(args) -> int:
+    from .analysis.offline import analyze_recording
+    s = analyze_recording(args.file, args.out, args.channel, args.window, args.hop,
+                          progress=lambda m: print(m, file=sys.stderr, flush=True))
+    print(f"{s['blocks']} blocks ({s['samples'] / s['sample_rate_hz']:.1f} s), "
+          f"{s['windows']} windows, {len(s['gaps'])} gap(s) -> {args.out}/: "
+          + ", ".join(s["files"]))
+    return 0
+
+
+def _run_recover(args) -> int:
+    from .recording.reader import recover
+    r = recover(args.file, args.output, overwrite=args.overwrite)
+    total = sum(r["counts"].values())
+    print(f"recovered {total} messages into {r['output']} ({r['source_end']}): "
+          + ", ".join(f"{t} {n}" for t, n in sorted(r["counts"].items())))
+    return 0
+
+
+def _run_info(args) -> int:
+    from .recording.reader import topics
+    for t in sorted(topics(args.file).values(), key=lambda t: t.topic):
+        print(f"{t.topic:<32} {t.type_name:<40} {t.count:>9} messages")
+    return 0
 
 
 def _run_study(args) -> int:
@@ -52,16 +103,27 @@ def _run_study(args) -> int:
 
 
 def _run_bench(args) -> int:
-    from .bench import run_benchmark
-    run_benchmark(config=args.config, seconds=args.seconds, scipy_seconds=args.scipy_seconds,
-                  quick=args.quick)
+    from . import bench
+    if args.what in ("integrator", "all"):
+        bench.run_benchmark(config=args.config, seconds=args.seconds,
+                            scipy_seconds=args.scipy_seconds, quick=args.quick)
+    if args.what in ("diagnostics", "all"):
+        bench.run_diagnostics_benchmark()
+    if args.what in ("node", "all"):
+        bench.run_node_benchmark(seconds=5.0 if args.quick else 20.0)
     return 0
 
 
 COMMANDS = {
+    "analyze": ("analyse a recording offline: indicators CSV, spectrum, spectrogram, trends",
+                _analyze_parser, _run_analyze),
+    "recover": ("rebuild a valid MCAP file from a recording cut short by a hard kill",
+                _recover_parser, _run_recover),
+    "info": ("list the topics of a recording", _info_parser, _run_info),
     "study": ("run the paper's study (friction x breakage) and write Figures 1, 2, 4, 5, 6",
               _study_parser, _run_study),
-    "bench": ("benchmark the integrator against scipy's solve_ivp, with convergence figures",
+    "bench": ("benchmarks: integrator against scipy's solve_ivp with convergence figures; "
+              "diagnostics cost per window; simulator node CPU share at real time",
               _bench_parser, _run_bench),
 }
 
@@ -85,6 +147,11 @@ NODE_COMMANDS = {
                     "gear_sim_ros.ros.diagnostics_node"),
     "pipeline": ("the monitoring pipeline: simulator, diagnostics and recorder in one process",
                  "gear_sim_ros.ros.pipeline"),
+    "recorder": ("the recorder node: the pipeline's topics into an MCAP file",
+                 "gear_sim_ros.ros.recorder_node"),
+    "replay": ("replay an MCAP recording with its original timing (gear-sim replay FILE "
+               "[--rate R] [--start S] [--loop] [--topics T ...])",
+               "gear_sim_ros.ros.replay_node"),
 }
 
 
@@ -93,6 +160,22 @@ def node_help(name: str) -> str:
     from .parameters import STREAM, STREAM_DEFAULTS, condition_specs
     help_, module = NODE_COMMANDS[name]
     defaults, path = read_parameters(None)
+    if name == "recorder":
+        return "\n".join([
+            f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
+            "", help_ + ".", "", "parameters (read-only): output (default "
+            "gear_sim_<date>_<time>.mcap), topics, overwrite, split_size_mb, split_duration_s,"
+            " compression (zstd | lz4 | none)",
+            f"example: gear-sim {name} --ros-args -p output:=run.mcap"])
+    if name == "pipeline":
+        return "\n".join([
+            f"usage: gear-sim {name} [--no-record] [--ros-args ...]   (ROS: ros2 run "
+            f"gear_sim_ros {name})", "", help_ + ".", "",
+            "ROS arguments reach every node; the simulator's, diagnostics' and recorder's "
+            "parameters are listed by 'gear-sim simulator --help', 'gear-sim diagnostics "
+            "--help', 'gear-sim recorder --help'.", "",
+            f"example: gear-sim {name} --ros-args -p duration_s:=30.0 -p output:=demo.mcap "
+            f"-p scenario_file:={path.parent / 'demo_scenario.yaml'}"])
     if name == "diagnostics":
         return "\n".join([
             f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
@@ -122,6 +205,10 @@ def node_help(name: str) -> str:
 
 def _run_node(name: str, rest: list) -> int:
     import importlib
+    if name == "replay" and (not rest or rest[:1] in (["-h"], ["--help"])):
+        from .ros.replay_node import parse_args
+        parse_args(rest[:1] or ["--help"])
+        return 0
     if rest[:1] in (["-h"], ["--help"]):
         print(node_help(name))
         return 0
@@ -164,6 +251,8 @@ def _single(name: str):
 
 
 study_main = _single("study")
+analyze_main = _single("analyze")
+recover_main = _single("recover")
 bench_main = _single("bench")
 
 if __name__ == "__main__":

@@ -63,9 +63,18 @@ STREAM = (
     ParamSpec("scenario_file", str, "YAML file of condition changes in simulated time "
               "(empty: none)", read_only=True),
     ParamSpec("frame_id", str, "frame of the accelerometers (header.frame_id)", read_only=True),
+    ParamSpec("duration_s", float, "simulated seconds to stream, then shut down (0: until "
+              "Ctrl-C)", 0.0, 1e7, read_only=True),
+    ParamSpec("settle_s", float, "simulated seconds run before the first block and not "
+              "published, so the stream starts in steady state (stamps count from the start)",
+              0.0, 60.0, read_only=True),
+    ParamSpec("wait_for_subscribers", int, "hold the stream until this many subscribers of "
+              "gearbox/vibration are matched (at most 10 s), so none misses the start",
+              0, 100, read_only=True),
 )
 STREAM_DEFAULTS = {"real_time_factor": 1.0, "block_size": 512, "publish_ground_truth": True,
-                   "scenario_file": "", "frame_id": "gearbox"}
+                   "scenario_file": "", "frame_id": "gearbox", "duration_s": 0.0,
+                   "wait_for_subscribers": 0, "settle_s": 0.5}
 
 
 def fixed_specs(values: dict) -> list[ParamSpec]:

@@ -171,7 +171,7 @@ def test_node_starts_from_a_parameters_file(tmp_path):
 def test_scenario_changes_at_the_exact_sample(graph, tmp_path):
     f = tmp_path / "s.yaml"
     f.write_text("scenario:\n  - {time: 0.0301, severity: 1.0}\n")
-    sim_node(graph, real_time_factor=2.0, scenario_file=str(f))
+    sim_node(graph, real_time_factor=2.0, scenario_file=str(f), settle_s=0.0)
     probe = graph.probe()
     cond = []
     collect(probe, "gearbox/condition", LATCHED_QOS, cond)

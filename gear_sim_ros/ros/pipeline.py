@@ -10,16 +10,27 @@ from __future__ import annotations
 
 import sys
 
+from rclpy.parameter import Parameter
+
 from .diagnostics_node import DiagnosticsNode
+from .recorder_node import RecorderNode
 from .simulator_node import SimulatorNode, run
 
 
-def node_factories():
-    return [SimulatorNode, DiagnosticsNode]
+def node_factories(record: bool = True):
+    # the simulator holds its stream until the in-process consumers are matched,
+    # so neither the diagnostics nor the recording misses the first block
+    consumers = 2 if record else 1
+    sim = lambda: SimulatorNode(parameter_overrides=[  # noqa: E731
+        Parameter("wait_for_subscribers", value=consumers)])
+    return [sim, DiagnosticsNode] + ([RecorderNode] if record else [])
 
 
 def main(argv=None):
-    return run(node_factories(), argv if argv is not None else sys.argv, prog="pipeline")
+    argv = list(argv if argv is not None else sys.argv)
+    record = "--no-record" not in argv
+    argv = [a for a in argv if a != "--no-record"]
+    return run(node_factories(record), argv, prog="pipeline")
 
 
 if __name__ == "__main__":

@@ -110,6 +110,16 @@ class SimulatorNode(Node):
         self.rtf = float(self.get_parameter("real_time_factor").value)
         self.block_size = int(self.get_parameter("block_size").value)
         self.publish_truth = bool(self.get_parameter("publish_ground_truth").value)
+        self.duration_s = float(self.get_parameter("duration_s").value)
+        self.wait_for = int(self.get_parameter("wait_for_subscribers").value)
+        self._waiting_since = time.monotonic() if self.wait_for else None
+        self._started = False
+        self.finished = False
+        # settle (this also loads the compiled kernel now, not in the first tick)
+        settle = float(self.get_parameter("settle_s").value)
+        self.sim.advance(int(round(settle * self.fs)))
+        self._end_index = (self.sim.sample_index + int(round(self.duration_s * self.fs))
+                           if self.duration_s else None)
 
         self.pub_vib = self.create_publisher(PointCloud2, "gearbox/vibration", STREAM_QOS)
         self.pub_truth = self.create_publisher(PointCloud2, "gearbox/ground_truth", STREAM_QOS)
@@ -187,9 +197,35 @@ class SimulatorNode(Node):
         return self._anchor_index + int((time.monotonic() - self._anchor_wall) * self.rtf * self.fs)
 
     def _tick(self):
+        if self.finished:
+            return
+        if self._waiting_since is not None:
+            matched = self.pub_vib.get_subscription_count()
+            if matched < self.wait_for and time.monotonic() - self._waiting_since < 10.0:
+                return
+            if matched < self.wait_for:
+                self.get_logger().warning(f"starting with {matched} of {self.wait_for} "
+                                          "expected subscribers after 10 s")
+            self._waiting_since = None
+        if not self._started:           # the stream's time starts with its first block
+            self._started = True
+            self._reanchor()
+        if self._end_index is not None and self.sim.sample_index >= self._end_index:
+            self.finished = True
+            self.get_logger().info(f"streamed {self.duration_s:g} s ({self.blocks} blocks); "
+                                   "duration_s reached, shutting down")
+            # let subscribers in this process drain, then end the spin
+            self.create_timer(0.5, lambda: self.context.try_shutdown(), clock=self.steady)
+            return
         burst = 0
         while self._due_index() - self.sim.sample_index >= self.block_size and burst < 16:
-            self.publish_block(self.block_size)
+            n = self.block_size
+            if self._end_index is not None:
+                left = self._end_index - self.sim.sample_index
+                if left <= 0:
+                    break
+                n = min(n, left)
+            self.publish_block(n)
             burst += 1
         lag_s = (self._due_index() - self.sim.sample_index) / self.fs
         self.max_lag_s = max(self.max_lag_s, lag_s)

@@ -1,0 +1,174 @@
+"""MCAP files that rosbag2, Foxglove and rosbags accept.
+
+Profile ``ros2``; schemas ``ros2msg`` with full nested definitions; ``cdr``
+messages (serialised by the caller, e.g. ``rclpy.serialization``); zstd (or
+lz4) chunks; ``offered_qos_profiles`` on every channel in rosbag2 Jazzy's
+YAML form. ``log_time`` is when the message was recorded, ``publish_time``
+when it was sent, as rosbag2 sets them.
+
+The file is flushed to the operating system every ``flush_s`` seconds, so
+after a hard kill every chunk completed before the last flush is on disk and
+:func:`gear_sim_ros.recording.reader.recover` can rebuild a valid file.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from mcap.writer import CompressionType, Writer
+
+from .errors import RecordingError
+from .schema import full_definition
+
+INFINITE = {"sec": 9223372036, "nsec": 854775807}
+
+
+def qos_yaml(reliability: str = "reliable", durability: str = "volatile",
+             history: str = "keep_last", depth: int = 10) -> str:
+    """``offered_qos_profiles`` for one publisher, every field present."""
+    import yaml
+    prof = [{"history": history, "depth": int(depth), "reliability": reliability,
+             "durability": durability, "deadline": dict(INFINITE), "lifespan": dict(INFINITE),
+             "liveliness": "automatic", "liveliness_lease_duration": dict(INFINITE),
+             "avoid_ros_namespace_conventions": False}]
+    return yaml.safe_dump(prof, sort_keys=False).strip()
+
+
+@dataclass
+class _Channel:
+    topic: str
+    type_name: str
+    qos: str
+    id: int = -1
+
+
+class McapWriter:
+    """Writes one recording, optionally split into numbered files.
+
+    ``path`` ``run.mcap`` gives ``run.mcap`` (or ``run_0000.mcap``,
+    ``run_0001.mcap``... when splitting by ``split_bytes`` or
+    ``split_seconds`` of log time). An existing file is refused unless
+    ``overwrite``.
+    """
+
+    def __init__(self, path, *, overwrite: bool = False, compression: str = "zstd",
+                 chunk_size: int = 1 << 20, split_bytes: int = 0, split_seconds: float = 0.0,
+                 flush_s: float = 1.0):
+        self.path = Path(path)
+        if self.path.suffix != ".mcap":
+            raise RecordingError(f"{self.path}: the output file must end in .mcap")
+        comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
+                "none": CompressionType.NONE}.get(compression)
+        if comp is None:
+            raise RecordingError(f"compression = {compression!r} is not allowed: zstd, lz4 "
+                                 "or none")
+        if split_bytes < 0 or split_seconds < 0:
+            raise RecordingError("split sizes must be >= 0 (0: no split)")
+        self.overwrite = overwrite
+        self.compression = comp
+        self.chunk_size = chunk_size
+        self.split_bytes = split_bytes
+        self.split_seconds = split_seconds
+        self.flush_s = flush_s
+        self.split = bool(split_bytes or split_seconds)
+        self.files: list[Path] = []
+        self.channels: dict[str, _Channel] = {}
+        self.counts: dict[str, int] = {}
+        self._writer = None
+        self._stream = None
+        self._file_start_ns = None
+        self._last_flush = time.monotonic()
+        self._schema_ids: dict[str, int] = {}
+        self._seq: dict[str, int] = {}
+        if not self.split:
+            self._check_free(self.path)
+
+    def _check_free(self, p: Path):
+        if p.exists() and not self.overwrite:
+            raise RecordingError(f"{p}: the file exists; choose another name or allow "
+                                 "overwriting")
+        if not p.parent.exists():
+            raise RecordingError(f"{p}: the folder {p.parent} does not exist")
+
+    def _next_path(self) -> Path:
+        if not self.split:
+            return self.path
+        return self.path.with_name(f"{self.path.stem}_{len(self.files):04d}.mcap")
+
+    def _open(self, log_time_ns: int):
+        p = self._next_path()
+        self._check_free(p)
+        try:
+            self._stream = open(p, "wb")
+        except OSError as e:
+            raise RecordingError(f"{p}: cannot open for writing ({e.strerror})") from None
+        self._writer = Writer(self._stream, chunk_size=self.chunk_size,
+                              compression=self.compression)
+        self._writer.start(profile="ros2", library="gear_sim_ros")
+        self._schema_ids = {}
+        for ch in self.channels.values():
+            self._register(ch)
+        self.files.append(p)
+        self._file_start_ns = log_time_ns
+
+    def _register(self, ch: _Channel):
+        sid = self._schema_ids.get(ch.type_name)
+        if sid is None:
+            sid = self._writer.register_schema(
+                name=ch.type_name, encoding="ros2msg",
+                data=full_definition(ch.type_name).encode())
+            self._schema_ids[ch.type_name] = sid
+        ch.id = self._writer.register_channel(
+            topic=ch.topic, message_encoding="cdr", schema_id=sid,
+            metadata={"offered_qos_profiles": ch.qos})
+
+    def add_channel(self, topic: str, type_name: str, qos: str | None = None):
+        """Declare a topic (``pkg/msg/Type``) before writing its messages."""
+        if topic in self.channels:
+            return
+        full_definition(type_name)            # fail early on an unknown type
+        ch = _Channel(topic, type_name, qos or qos_yaml())
+        self.channels[topic] = ch
+        self.counts[topic] = 0
+        self._seq[topic] = 0
+        if self._writer is not None:
+            self._register(ch)
+
+    def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None):
+        if self._writer is None:
+            self._open(log_time_ns)
+        elif self.split and self._should_split(log_time_ns):
+            self._close_file()
+            self._open(log_time_ns)
+        ch = self.channels[topic]
+        self._writer.add_message(channel_id=ch.id, log_time=int(log_time_ns), data=data,
+                                 publish_time=int(publish_time_ns if publish_time_ns is not None
+                                                  else log_time_ns),
+                                 sequence=self._seq[topic])
+        self._seq[topic] += 1
+        self.counts[topic] += 1
+        now = time.monotonic()
+        if now - self._last_flush >= self.flush_s:
+            self._stream.flush()
+            self._last_flush = now
+
+    def _should_split(self, log_time_ns: int) -> bool:
+        if self.split_seconds and log_time_ns - self._file_start_ns >= self.split_seconds * 1e9:
+            return True
+        return bool(self.split_bytes and self._stream.tell() >= self.split_bytes)
+
+    def _close_file(self):
+        if self._writer is not None:
+            self._writer.finish()
+            self._stream.close()
+            self._writer = None
+
+    def close(self):
+        """Finish the file(s): summary, footer. Safe to call twice."""
+        self._close_file()
+
+    @property
+    def total(self) -> int:
+        return sum(self.counts.values())

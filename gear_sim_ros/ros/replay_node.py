@@ -1,0 +1,144 @@
+"""Replay node: publish a recording's topics again with their original timing.
+
+``gear-sim replay FILE [--rate R] [--start S] [--loop] [--topics T ...]``
+(ROS: ``ros2 run gear_sim_ros replay FILE ...``). Messages are published as
+recorded (serialised bytes, no re-encoding) on their recorded topics, with
+the QoS their publishers offered, paced on the wall clock by their log time
+divided by the rate. The recording's own /clock goes out with them, so nodes
+with ``use_sim_time`` follow it. The diagnostics node (or any algorithm)
+then runs on the recording as it did on the live simulator.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import yaml
+from mcap.reader import make_reader
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ..recording.errors import RecordingError
+from ..recording.reader import topics as recording_topics
+from .messages import message_class
+from .simulator_node import run
+
+
+def qos_from_metadata(text: str) -> QoSProfile:
+    try:
+        prof = (yaml.safe_load(text) or [{}])[0]
+    except yaml.YAMLError:
+        prof = {}
+    rel = str(prof.get("reliability", "reliable")).lower()
+    dur = str(prof.get("durability", "volatile")).lower()
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=max(int(prof.get("depth", 10) or 10), 10),
+        reliability=ReliabilityPolicy.BEST_EFFORT if rel in ("best_effort", "2")
+        else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if dur in ("transient_local", "1")
+        else DurabilityPolicy.VOLATILE)
+
+
+class ReplayNode(Node):
+    def __init__(self, path, rate=1.0, start_s=0.0, loop=False, topic_names=None,
+                 name="gear_replay", **kwargs):
+        super().__init__(name, **kwargs)
+        if not rate > 0:
+            raise RecordingError(f"rate = {rate!r} is not allowed: must be > 0")
+        if start_s < 0:
+            raise RecordingError(f"start = {start_s!r} is not allowed: must be >= 0")
+        self.path, self.rate, self.start_s, self.loop = path, float(rate), float(start_s), loop
+        available = recording_topics(path)          # validates the file (one-line errors)
+        if topic_names:
+            unknown = [t for t in topic_names if t not in available]
+            if unknown:
+                raise RecordingError(f"{path}: no topic {unknown[0]!r} in the recording; it "
+                                     "has " + ", ".join(sorted(available)))
+        self.topic_names = list(topic_names or available)
+        if not self.topic_names:
+            raise RecordingError(f"{path}: the recording has no topics")
+        self.pubs = {}
+        self.published = 0
+        self.loops = 0
+        self._file = None
+        self._iter = None
+        self._open()
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.timer = self.create_timer(0.002, self._tick, clock=self.steady)
+        self.get_logger().info(
+            f"replaying {path}: {', '.join(self.topic_names)} at rate {self.rate:g}"
+            + (f" from {self.start_s:g} s" if self.start_s else "") + (", looping" if loop
+                                                                     else ""))
+        self.done = False
+
+    def _open(self):
+        if self._file:
+            self._file.close()
+        self._file = open(self.path, "rb")
+        reader = make_reader(self._file)
+        summary = reader.get_summary()
+        t0 = summary.statistics.message_start_time if summary and summary.statistics else 0
+        self._t0 = t0 + int(self.start_s * 1e9)
+        self._iter = reader.iter_messages(topics=self.topic_names, start_time=self._t0,
+                                          log_time_order=True)
+        self._wall0 = time.monotonic()
+        self._next = next(self._iter, None)
+
+    def _publisher(self, schema, channel):
+        pub = self.pubs.get(channel.topic)
+        if pub is None:
+            cls = message_class(schema.name)
+            pub = self.create_publisher(cls, channel.topic, qos_from_metadata(
+                channel.metadata.get("offered_qos_profiles", "")))
+            self.pubs[channel.topic] = pub
+        return pub
+
+    def _tick(self):
+        now = time.monotonic()
+        while self._next is not None:
+            schema, channel, message = self._next
+            due = self._wall0 + (message.log_time - self._t0) / 1e9 / self.rate
+            if due > now:
+                return
+            self._publisher(schema, channel).publish(bytes(message.data))
+            self.published += 1
+            self._next = next(self._iter, None)
+        if self.loop:
+            self.loops += 1
+            self._open()
+        elif not self.done:
+            self.done = True
+            self.get_logger().info(f"replay finished: {self.published} messages")
+            self.create_timer(0.5, lambda: self.context.try_shutdown(), clock=self.steady)
+
+    def close(self):
+        if self._file:
+            self._file.close()
+            self._file = None
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="replay", description=__doc__.splitlines()[0])
+    p.add_argument("file", help="MCAP recording")
+    p.add_argument("--rate", type=float, default=1.0, help="playback speed (default 1)")
+    p.add_argument("--start", type=float, default=0.0, metavar="S",
+                   help="skip the first S seconds of the recording")
+    p.add_argument("--loop", action="store_true", help="play again from the start at the end")
+    p.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    argv = list(sys.argv if argv is None else argv)
+    ros = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
+    own = argv[1:len(argv) - len(ros)]
+    args = parse_args(own)
+    return run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics)],
+               [argv[0]] + ros, prog="replay")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
