@@ -108,7 +108,9 @@ def test_parameter_change_takes_effect_within_one_block(graph):
     assert read_columns(cond[0])["severity"][0] == 0.0
     client = AsyncParameterClient(probe, sim.get_name())
     assert client.wait_for_services(5.0)
-    sent_after = stamp_to_ns(vib[-1].header.stamp)
+    accepted_at = []          # the simulator's next sample when it accepted the change
+    sim.add_post_set_parameters_callback(
+        lambda params: accepted_at.append(sim.sim.sample_index))
     fut = client.set_parameters([Parameter("severity", value=0.75),
                                  Parameter("friction_model", value="coulomb")])
     assert graph.spin_until(fut.done)
@@ -117,11 +119,11 @@ def test_parameter_change_takes_effect_within_one_block(graph):
     c = read_columns(cond[-1])
     assert c["severity"][0] == 0.75 and c["friction_model"][0] == 1   # coulomb
     assert c["coulomb_mu"][0] > 0
-    # applied at a block boundary no later than two blocks after the request
-    # (one may already be on its way when the change arrives)
-    start = int(c["sample_index"][0])
-    assert start % 512 == 0
-    assert start * 1e9 / FS <= sent_after + 3 * 512 * 1e9 / FS
+    # applied from the very next block: the first sample after the change was accepted
+    assert int(c["sample_index"][0]) == accepted_at[0]
+    # and a block starts exactly there (the change fell on a block boundary)
+    assert graph.spin_until(lambda: any(stamp_to_ns(m.header.stamp) ==
+                                        round(accepted_at[0] * 1e9 / FS) for m in vib))
 
 
 def test_invalid_change_is_rejected_and_nothing_changes(graph):

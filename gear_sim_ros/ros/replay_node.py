@@ -82,7 +82,7 @@ class ReplayNode(Node):
         summary = reader.get_summary()
         t0 = summary.statistics.message_start_time if summary and summary.statistics else 0
         self._t0 = t0 + int(self.start_s * 1e9)
-        self._iter = reader.iter_messages(topics=self.topic_names, start_time=self._t0,
+        self._iter = reader.iter_messages(topics=self.topic_names, starting_at=self._t0,
                                           log_time_order=True)
         self._wall0 = time.monotonic()
         self._next = next(self._iter, None)

@@ -1,0 +1,266 @@
+"""Recording, replay and offline analysis, checked from the outside (rosbags, mcap)."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gear_sim_ros.recording.errors import RecordingError
+from gear_sim_ros.recording.reader import iter_messages, recover, topics
+from gear_sim_ros.table import GapDetector, read_columns, stamp_to_ns
+
+ROOT = Path(__file__).resolve().parents[1]
+FS = 51200.0
+SECONDS = 60.0
+
+
+def gear_sim(*args, timeout=180, **kw):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.run([sys.executable, "-m", "gear_sim_ros.cli", *args], cwd=ROOT,
+                          env=env, capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def popen(*args):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", *args], cwd=ROOT,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def started_pipeline(out, seconds):
+    """A pipeline process recording to ``out``, ``seconds`` after its stream started."""
+    p = popen("pipeline", "--ros-args", "-p", f"output:={out}")
+    deadline = time.monotonic() + 90
+    lines = []
+    while time.monotonic() < deadline:
+        line = p.stderr.readline()
+        lines.append(line)
+        if "recording" in line or not line:
+            break
+    assert any("recording" in x for x in lines), "".join(lines)
+    time.sleep(seconds)
+    return p
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    """A full-rate pipeline run of one simulated minute, with a fault onset."""
+    d = tmp_path_factory.mktemp("rec")
+    scen = d / "scenario.yaml"
+    scen.write_text("scenario:\n  - {time: 30.0, severity: 1.0}\n")
+    out = d / "run.mcap"
+    r = gear_sim("pipeline", "--ros-args", "-p", f"duration_s:={SECONDS}", "-p",
+                 f"output:={out}", "-p", "real_time_factor:=3.0", "-p",
+                 f"scenario_file:={scen}", "-p", "sensor_noise:=0.1")
+    assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr
+    return out
+
+
+def test_every_published_block_is_in_the_file(recording):
+    info = topics(recording)
+    n = int(SECONDS * FS / 512)
+    assert info["/gearbox/vibration"].count == n
+    assert info["/gearbox/ground_truth"].count == n
+    gd = GapDetector(FS)
+    for _t, _ty, log, pub, msg in iter_messages(recording, ["/gearbox/vibration"]):
+        assert gd.check(stamp_to_ns(msg.header.stamp), msg.width) == 0
+        assert log >= pub                     # received after it was sent
+    assert gd.blocks == n and gd.gaps == 0
+
+
+def test_file_is_what_rosbag2_and_rosbags_expect(recording):
+    from mcap.reader import make_reader
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+    with open(recording, "rb") as f:
+        reader = make_reader(f)
+        header = reader.get_header()
+        summary = reader.get_summary()
+    assert header.profile == "ros2"
+    assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
+    assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
+    assert {ci.compression for ci in summary.chunk_indexes} == {"zstd"}
+    for c in summary.channels.values():
+        assert "offered_qos_profiles" in c.metadata
+    pc2 = [s for s in summary.schemas.values() if s.name == "sensor_msgs/msg/PointCloud2"][0]
+    text = pc2.data.decode()
+    assert "MSG: std_msgs/Header" in text and "MSG: sensor_msgs/PointField" in text
+    assert "MSG: builtin_interfaces/Time" in text
+    # an independent reader: rosbags parses the schemas, QoS and every message type
+    with AnyReader([recording], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        conns = {c.topic: c for c in r.connections}
+        assert conns["/gearbox/vibration"].ext.offered_qos_profiles[0].reliability.name == \
+            "RELIABLE"
+        assert conns["/gearbox/condition"].ext.offered_qos_profiles[0].durability.name == \
+            "TRANSIENT_LOCAL"
+        seen = set()
+        for c, _ts, raw in r.messages():
+            if c.topic not in seen:
+                msg = r.deserialize(raw, c.msgtype)
+                seen.add(c.topic)
+                if c.topic == "/gearbox/vibration":
+                    assert msg.width == 512 and msg.fields[0].name == "pinion_x"
+        assert {"/gearbox/vibration", "/gearbox/condition", "/diagnostics", "/clock",
+                "/gearbox/indicators"} <= seen
+
+
+def test_condition_labels_are_aligned_with_the_samples(recording):
+    conds = [read_columns(m) for *_x, m in iter_messages(recording, ["/gearbox/condition"])]
+    assert [c["severity"][0] for c in conds] == [0.0, 1.0]
+    assert int(conds[1]["sample_index"][0]) == int(np.ceil(30.0 * FS))
+
+
+def test_offline_analysis_gives_the_live_values(recording, tmp_path):
+    r = gear_sim("analyze", str(recording), "--out", str(tmp_path / "a"))
+    assert r.returncode == 0, r.stderr
+    for f in ("indicators.csv", "spectrum.png", "spectrogram.png", "trends.png"):
+        assert (tmp_path / "a" / f).stat().st_size > 500
+    offline = {round(float(row["t_start"]), 6): row
+               for row in csv.DictReader(open(tmp_path / "a" / "indicators.csv"))}
+    live = [read_columns(m) for *_x, m in iter_messages(recording, ["/gearbox/indicators"])]
+    assert len(live) >= 100 and len(offline) >= len(live)
+    for row in live:
+        off = offline[round(float(row["t_start"][0]), 6)]
+        for key in ("pinion_y.ser_1", "pinion_y.fm4", "gear_y.mesh_1", "pinion_z.na4"):
+            assert float(off[key]) == pytest.approx(float(row[key][0]), rel=1e-9), key
+    # and the indicators follow the fault onset at 30 s
+    rows = list(offline.values())
+    before = [float(x["pinion_y.fm4"]) for x in rows if float(x["t_end"]) <= 30.0]
+    after = [float(x["pinion_y.fm4"]) for x in rows if float(x["t_start"]) >= 30.0]
+    assert min(after) > 2 * max(before)
+
+
+def test_replay_through_diagnostics_gives_the_live_indicators(recording):
+    rclpy = pytest.importorskip("rclpy")
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import PointCloud2
+    from gear_sim_ros.ros.diagnostics_node import DiagnosticsNode
+    from gear_sim_ros.ros.replay_node import ReplayNode
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    ex = SingleThreadedExecutor(context=ctx)
+    try:
+        probe = Node("probe", context=ctx)
+        got = []
+        probe.create_subscription(PointCloud2, "gearbox/indicators_replayed",
+                                  lambda m: got.append(read_columns(m)), 100)
+        diag = DiagnosticsNode(context=ctx, cli_args=[
+            "--ros-args", "-r", "gearbox/indicators:=gearbox/indicators_replayed"])
+        for n in (probe, diag):
+            ex.add_node(n)
+        # the recording's log times are its wall times (taken at 3x real time), so
+        # rate 1 replays at the pace the live diagnostics node saw
+        replay = ReplayNode(str(recording), rate=1.0,
+                            topic_names=["/gearbox/vibration", "/gearbox/condition"],
+                            context=ctx)
+        ex.add_node(replay)
+        end = time.monotonic() + 60
+        while not replay.done and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.01)
+        for _ in range(50):
+            ex.spin_once(timeout_sec=0.01)
+    finally:
+        ex.shutdown()
+        rclpy.shutdown(context=ctx)
+    live = {round(float(c["t_start"][0]), 6): c
+            for c in (read_columns(m) for *_x, m in
+                      iter_messages(recording, ["/gearbox/indicators"]))}
+    assert replay.published >= SECONDS * FS / 512
+    assert len(got) >= 0.9 * len(live)
+    matched = 0
+    for row in got:
+        t = round(float(row["t_start"][0]), 6)
+        if t in live:
+            matched += 1
+            for key in ("pinion_y.ser_1", "pinion_y.fm4", "gear_x.rms"):
+                assert row[key][0] == pytest.approx(live[t][key][0], rel=1e-9), key
+    assert matched >= 0.9 * len(live)
+
+
+def test_sigterm_and_ctrl_c_finish_the_file(tmp_path):
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        out = tmp_path / f"stop_{sig.name}.mcap"
+        p = started_pipeline(out, 3.0)
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=30)
+        assert p.returncode == 0, err
+        info = topics(out)                       # has its summary: properly finished
+        assert info["/gearbox/vibration"].count > 50
+        assert "messages written to" in err
+
+
+def test_hard_kill_leaves_a_recoverable_file(tmp_path):
+    out = tmp_path / "killed.mcap"
+    p = started_pipeline(out, 5.0)
+    p.kill()
+    p.wait(timeout=10)
+    with pytest.raises(RecordingError, match="recover"):
+        topics(out)
+    r = gear_sim("recover", str(out), str(tmp_path / "fixed.mcap"))
+    assert r.returncode == 0, r.stderr
+    info = topics(tmp_path / "fixed.mcap")
+    n = info["/gearbox/vibration"].count
+    assert n >= 100                                # at least a second of data survived
+    gd = GapDetector(FS)
+    for *_x, msg in iter_messages(tmp_path / "fixed.mcap", ["/gearbox/vibration"]):
+        assert gd.check(stamp_to_ns(msg.header.stamp), msg.width) == 0
+
+
+def test_recorder_refuses_to_overwrite_and_splits(tmp_path):
+    from gear_sim_ros.recording.writer import McapWriter
+    existing = tmp_path / "x.mcap"
+    existing.write_bytes(b"keep")
+    with pytest.raises(RecordingError, match="exists"):
+        McapWriter(existing)
+    assert existing.read_bytes() == b"keep"
+    w = McapWriter(tmp_path / "s.mcap", split_bytes=200_000, chunk_size=50_000)
+    w.add_channel("/t", "sensor_msgs/msg/PointCloud2")
+    for i in range(50):                         # 1 MB of incompressible data
+        w.write("/t", os.urandom(20_000), 1_000 + i, 1_000 + i)
+    w.close()
+    assert len(w.files) >= 4
+    assert sum(topics(f)["/t"].count for f in w.files) == 50
+
+
+@pytest.mark.parametrize("make,fragment", [
+    (lambda d: d / "missing.mcap", "no such file"),
+    (lambda d: (d / "text.mcap").write_text("hello") and d / "text.mcap",
+     "not an MCAP file"),
+])
+def test_bad_input_gives_one_line_errors(tmp_path, make, fragment):
+    path = make(tmp_path)
+    for cmd in (["analyze", str(path), "--out", str(tmp_path / "o")], ["info", str(path)],
+                ["replay", str(path)]):
+        r = gear_sim(*cmd, timeout=60)
+        assert r.returncode == 2, (cmd, r.stderr)
+        lines = [x for x in r.stderr.strip().splitlines() if x]
+        assert len(lines) == 1 and fragment in lines[0] and str(path) in lines[0], r.stderr
+        assert "Traceback" not in r.stderr
+
+
+def test_truncated_and_wrong_topic_files(recording, tmp_path):
+    cut = tmp_path / "cut.mcap"
+    data = recording.read_bytes()
+    cut.write_bytes(data[: len(data) // 2])
+    r = gear_sim("analyze", str(cut), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "recover" in r.stderr and "Traceback" not in r.stderr
+    # a valid file without the vibration topic
+    only = tmp_path / "only_clock.mcap"
+    res = recover(recording, only)
+    assert res["counts"]
+    from gear_sim_ros.recording.writer import McapWriter
+    w = McapWriter(tmp_path / "clock.mcap")
+    w.add_channel("/clock", "rosgraph_msgs/msg/Clock")
+    w.write("/clock", b"\x00\x01\x00\x00" + bytes(8), 1, 1)
+    w.close()
+    r = gear_sim("analyze", str(tmp_path / "clock.mcap"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "none of the expected topics" in r.stderr
+    r = gear_sim("replay", str(recording), "--topics", "/nope")
+    assert r.returncode == 2 and "no topic '/nope'" in r.stderr
