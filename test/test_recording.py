@@ -146,13 +146,16 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
     ex = SingleThreadedExecutor(context=ctx)
+    nodes = []
     try:
         probe = Node("probe", context=ctx)
+        nodes.append(probe)
         got = []
         probe.create_subscription(PointCloud2, "gearbox/indicators_replayed",
                                   lambda m: got.append(read_columns(m)), 100)
         diag = DiagnosticsNode(context=ctx, cli_args=[
             "--ros-args", "-r", "gearbox/indicators:=gearbox/indicators_replayed"])
+        nodes.append(diag)
         for n in (probe, diag):
             ex.add_node(n)
         # the recording's log times are its wall times (taken at 3x real time), so
@@ -160,6 +163,7 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
         replay = ReplayNode(str(recording), rate=1.0,
                             topic_names=["/gearbox/vibration", "/gearbox/condition"],
                             context=ctx)
+        nodes.append(replay)
         ex.add_node(replay)
         end = time.monotonic() + 60
         while not replay.done and time.monotonic() < end:
@@ -168,6 +172,8 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
             ex.spin_once(timeout_sec=0.01)
     finally:
         ex.shutdown()
+        for n in nodes:          # a node outliving its test would keep publishing
+            n.destroy_node()
         rclpy.shutdown(context=ctx)
     live = {round(float(c["t_start"][0]), 6): c
             for c in (read_columns(m) for *_x, m in

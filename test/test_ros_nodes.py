@@ -269,9 +269,10 @@ def test_diagnostics_detect_a_dropped_block(graph):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_pipeline_shuts_down_cleanly(sig):
+def test_pipeline_shuts_down_cleanly(sig, tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "pipeline"],
+    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "pipeline", "--ros-args",
+                          "-p", f"output:={tmp_path / 'run.mcap'}"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
                          cwd=ROOT)
     time.sleep(4.0)

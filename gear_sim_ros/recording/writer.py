@@ -88,7 +88,7 @@ class McapWriter:
     def _check_free(self, p: Path):
         if p.exists() and not self.overwrite:
             raise RecordingError(f"{p}: the file exists; choose another name or allow "
-                                 "overwriting")
+                                 "overwriting (recorder: -p overwrite:=true)")
         if not p.parent.exists():
             raise RecordingError(f"{p}: the folder {p.parent} does not exist")
 
