@@ -46,13 +46,18 @@ setup(
         ("share/" + package_name + "/config", glob("config/*.yaml")),
     ],
     # numba: the compiled integrator kernel; matplotlib: the study's figures;
-    # PyYAML: the parameters file (see README, "Dependencies")
-    install_requires=["setuptools", "numpy", "scipy", "numba", "matplotlib", "PyYAML"],
+    # PyYAML: the parameters file; mcap (+ its ROS 2 decoder): recordings
+    # (see README, "Dependencies")
+    install_requires=["setuptools", "numpy", "scipy", "numba", "matplotlib", "PyYAML",
+                      "mcap>=1.6", "mcap-ros2-support"],
     extras_require={
         # ROS 2 Jazzy's Python client and messages as wheels, for machines
         # without a ROS install (a ROS install provides them instead)
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
-        "test": ["pytest"],
+        # the tests also build the package the ament way and read recordings
+        # with an independent implementation
+        "test": ["pytest", "rosbags", "colcon-core", "colcon-ros", "colcon-python-setup-py",
+                 "colcon-package-selection", "colcon-library-path"],
     },
     zip_safe=False,
     maintainer="gear_sim_ros developers",

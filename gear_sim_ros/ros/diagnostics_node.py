@@ -254,7 +254,13 @@ class DiagnosticsNode(Node):
 
 
 def main(argv=None):
-    return run([DiagnosticsNode], argv if argv is not None else sys.argv, prog="diagnostics")
+    argv = list(argv if argv is not None else sys.argv)
+    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
+                                                 if "--ros-args" in argv else None]):
+        from ..cli import node_help
+        print(node_help("diagnostics"))
+        return 0
+    return run([DiagnosticsNode], argv, prog="diagnostics")
 
 
 if __name__ == "__main__":

@@ -28,6 +28,11 @@ def node_factories(record: bool = True):
 
 def main(argv=None):
     argv = list(argv if argv is not None else sys.argv)
+    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
+                                                 if "--ros-args" in argv else None]):
+        from ..cli import node_help
+        print(node_help("pipeline"))
+        return 0
     record = "--no-record" not in argv
     argv = [a for a in argv if a != "--no-record"]
     return run(node_factories(record), argv, prog="pipeline")

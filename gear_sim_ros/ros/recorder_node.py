@@ -176,7 +176,13 @@ def _type_name(cls) -> str:
 
 
 def main(argv=None):
-    return run([RecorderNode], argv if argv is not None else sys.argv, prog="recorder")
+    argv = list(argv if argv is not None else sys.argv)
+    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
+                                                 if "--ros-args" in argv else None]):
+        from ..cli import node_help
+        print(node_help("recorder"))
+        return 0
+    return run([RecorderNode], argv, prog="recorder")
 
 
 if __name__ == "__main__":

@@ -338,7 +338,13 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
 
 
 def main(argv=None):
-    return run([SimulatorNode], argv if argv is not None else sys.argv, prog="simulator")
+    argv = list(argv if argv is not None else sys.argv)
+    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
+                                                 if "--ros-args" in argv else None]):
+        from ..cli import node_help
+        print(node_help("simulator"))
+        return 0
+    return run([SimulatorNode], argv, prog="simulator")
 
 
 if __name__ == "__main__":
