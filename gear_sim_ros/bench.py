@@ -217,5 +217,50 @@ def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20):
     print(f"  baseline: one bare rfft of the window  : {fft * 1e3:7.2f} ms; ratio {per / fft:.1f}")
 
 
+def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
+    """The pipeline at real time for ``seconds``: blocks lost, and drift from the wall clock.
+
+    Counts the vibration blocks in the recording against ``seconds * fs /
+    block`` and checks contiguity from the stamps; the drift is how far the
+    stream's simulated time moves from the recorder's wall-clock reception
+    times over the run (median of the first and last 100 blocks, so delivery
+    jitter does not count), in blocks. Target: nothing lost, drift < 1 block.
+    """
+    import os
+    import subprocess
+    import sys
+    import tempfile
+    from .recording.reader import iter_messages, topics
+    from .table import GapDetector, stamp_to_ns
+    fs, block = 51200.0, 512
+    path = out or os.path.join(tempfile.mkdtemp(prefix="gear_bench_"), "bench.mcap")
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    print(f"pipeline at real time for {seconds:g} s, recording to {path}")
+    t = time.monotonic()
+    r = subprocess.run([sys.executable, "-m", "gear_sim_ros.cli", "pipeline", "--ros-args",
+                        "-p", f"duration_s:={seconds}", "-p", f"output:={path}"],
+                       env=env, capture_output=True, text=True)
+    wall = time.monotonic() - t
+    if r.returncode != 0:
+        print(r.stderr)
+        raise RuntimeError("the pipeline failed")
+    expected = int(round(seconds * fs / block))
+    n = topics(path)["/gearbox/vibration"].count
+    gd = GapDetector(fs)
+    offsets = []
+    for _t, _ty, log, _pub, msg in iter_messages(path, ["/gearbox/vibration"]):
+        gd.check(stamp_to_ns(msg.header.stamp), msg.width)
+        offsets.append(log - stamp_to_ns(msg.header.stamp))
+    k = min(100, len(offsets) // 4)
+    drift_ns = float(np.median(offsets[-k:]) - np.median(offsets[:k]))
+    print(f"  blocks recorded : {n} of {expected} published ({expected - n} lost), "
+          f"{gd.gaps} gap(s) in the stamps -> {'met' if n == expected and not gd.gaps else 'NOT met'}")
+    print(f"  drift from wall : {drift_ns / 1e6:+.2f} ms over {seconds:g} s = "
+          f"{drift_ns / 1e9 * fs / block:+.3f} blocks (target < 1) -> "
+          f"{'met' if abs(drift_ns) < block / fs * 1e9 else 'NOT met'}")
+    print(f"  wall time       : {wall:.1f} s (start-up and settling included)")
+
+
 if __name__ == "__main__":
     run_benchmark()

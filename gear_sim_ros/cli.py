@@ -28,7 +28,7 @@ def _study_parser(p: argparse.ArgumentParser):
 
 def _bench_parser(p: argparse.ArgumentParser):
     p.add_argument("what", nargs="?", default="integrator",
-                   choices=("integrator", "node", "diagnostics", "all"),
+                   choices=("integrator", "node", "diagnostics", "recording", "all"),
                    help="what to benchmark (default: %(default)s)")
     p.add_argument("--config", metavar="FILE", help="parameters file")
     p.add_argument("--seconds", type=float, default=10.0, metavar="S",
@@ -111,6 +111,8 @@ def _run_bench(args) -> int:
         bench.run_diagnostics_benchmark()
     if args.what in ("node", "all"):
         bench.run_node_benchmark(seconds=5.0 if args.quick else 20.0)
+    if args.what in ("recording", "all"):
+        bench.run_recording_benchmark(seconds=30.0 if args.quick else 600.0)
     return 0
 
 
@@ -123,7 +125,8 @@ COMMANDS = {
     "study": ("run the paper's study (friction x breakage) and write Figures 1, 2, 4, 5, 6",
               _study_parser, _run_study),
     "bench": ("benchmarks: integrator against scipy's solve_ivp with convergence figures; "
-              "diagnostics cost per window; simulator node CPU share at real time",
+              "diagnostics cost per window; simulator node CPU share at real time; "
+              "ten minutes of recording (blocks lost, drift)",
               _bench_parser, _run_bench),
 }
 
