@@ -106,7 +106,7 @@ def run_benchmark(config=None, seconds: float = 10.0, scipy_seconds: float = 0.0
           f"friction={cfg.condition.friction_model}, severity={cfg.condition.severity:g}, "
           f"{cfg.condition.speed * 60 / 2 / math.pi:g} rpm (one core)")
     sim = GearboxSimulator(p, cfg.condition)
-    print(f"  natural frequencies [Hz]: "
+    print("  natural frequencies [Hz]: "
           + ", ".join(f"{f:.0f}" for f in sim.natural_frequencies()))
     ours = _rtf(sim, seconds)
     print(f"  ours, RK4 x{p.substeps} substeps + anti-alias FIR : {ours:8.2f} x real time")

@@ -220,6 +220,9 @@ def _run_node(name: str, rest: list) -> int:
 
 
 def main(argv=None) -> int:
+    import signal
+    if hasattr(signal, "SIGPIPE"):
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)   # `gear-sim ... | head` ends quietly
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in NODE_COMMANDS:
         return _run_node(argv[0], argv[1:])

@@ -5,7 +5,7 @@ import pytest
 
 from gear_sim_ros.analysis.spectrum import line_amplitudes, synchronous_length
 from gear_sim_ros.errors import ParameterError
-from gear_sim_ros.physics.model import Condition, ModelParams, nominal_normal_load
+from gear_sim_ros.physics.model import Condition, nominal_normal_load
 from gear_sim_ros.physics.simulator import GearboxSimulator, SimBlock
 
 FS = 51200.0

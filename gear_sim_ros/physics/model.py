@@ -11,7 +11,7 @@ edge (``speed_rpm``, ``viscosity_mpas``...).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 

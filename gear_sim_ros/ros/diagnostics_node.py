@@ -33,7 +33,8 @@ from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
 from ..table import read_columns, stamp_to_ns
 from .messages import status, table_msg
-from .simulator_node import LATCHED_QOS, STREAM_QOS, run
+from .runner import node_main
+from .simulator_node import LATCHED_QOS, STREAM_QOS
 
 DEFAULT_THRESHOLDS = {"fm4": (4.0, 8.0), "ser_1": (0.3, 0.6)}
 
@@ -254,13 +255,7 @@ class DiagnosticsNode(Node):
 
 
 def main(argv=None):
-    argv = list(argv if argv is not None else sys.argv)
-    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
-                                                 if "--ros-args" in argv else None]):
-        from ..cli import node_help
-        print(node_help("diagnostics"))
-        return 0
-    return run([DiagnosticsNode], argv, prog="diagnostics")
+    return node_main("diagnostics", [DiagnosticsNode], argv)
 
 
 if __name__ == "__main__":

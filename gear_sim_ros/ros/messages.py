@@ -11,7 +11,7 @@ from sensor_msgs.msg import PointCloud2, PointField
 
 from ..physics.friction import FRICTION_MODELS
 from ..physics.model import Condition
-from ..table import pack, read_columns, read_table  # noqa: F401  (re-exported)
+from ..table import pack
 
 LEVELS = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
           "ERROR": DiagnosticStatus.ERROR, "STALE": DiagnosticStatus.STALE}

@@ -14,7 +14,8 @@ from rclpy.parameter import Parameter
 
 from .diagnostics_node import DiagnosticsNode
 from .recorder_node import RecorderNode
-from .simulator_node import SimulatorNode, run
+from .runner import node_main
+from .simulator_node import SimulatorNode
 
 
 def node_factories(record: bool = True):
@@ -28,14 +29,9 @@ def node_factories(record: bool = True):
 
 def main(argv=None):
     argv = list(argv if argv is not None else sys.argv)
-    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
-                                                 if "--ros-args" in argv else None]):
-        from ..cli import node_help
-        print(node_help("pipeline"))
-        return 0
     record = "--no-record" not in argv
     argv = [a for a in argv if a != "--no-record"]
-    return run(node_factories(record), argv, prog="pipeline")
+    return node_main("pipeline", node_factories(record), argv)
 
 
 if __name__ == "__main__":

@@ -25,7 +25,8 @@ from sensor_msgs.msg import PointCloud2
 from ..errors import GearSimError
 from ..recording.writer import INFINITE, McapWriter
 from .messages import message_class, status
-from .simulator_node import LATCHED_QOS, STREAM_QOS, run
+from .runner import node_main
+from .simulator_node import LATCHED_QOS, STREAM_QOS
 
 DEFAULT_TOPICS = ["gearbox/vibration", "gearbox/ground_truth", "gearbox/condition",
                   "gearbox/indicators", "/diagnostics", "/clock", "/parameter_events"]
@@ -176,13 +177,7 @@ def _type_name(cls) -> str:
 
 
 def main(argv=None):
-    argv = list(argv if argv is not None else sys.argv)
-    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
-                                                 if "--ros-args" in argv else None]):
-        from ..cli import node_help
-        print(node_help("recorder"))
-        return 0
-    return run([RecorderNode], argv, prog="recorder")
+    return node_main("recorder", [RecorderNode], argv)
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from ..recording.errors import RecordingError
 from ..recording.reader import topics as recording_topics
 from .messages import message_class
-from .simulator_node import run
+from .runner import run
 
 
 def qos_from_metadata(text: str) -> QoSProfile:

@@ -21,7 +21,6 @@ The node paces on the steady (wall) clock; the plain module
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 
@@ -32,8 +31,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
 
@@ -46,6 +44,7 @@ from ..scenario import Scenario
 from ..stream import VibrationStream
 from ..table import stamp_ns
 from .messages import condition_columns, status, table_msg, time_msg
+from .runner import node_main
 
 TRUTH = ("pinion_speed", "gear_speed", "mesh_force", "transmission_error", "mesh_stiffness",
          "friction_force")
@@ -338,13 +337,7 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
 
 
 def main(argv=None):
-    argv = list(argv if argv is not None else sys.argv)
-    if any(a in ("-h", "--help") for a in argv[1:argv.index("--ros-args")
-                                                 if "--ros-args" in argv else None]):
-        from ..cli import node_help
-        print(node_help("simulator"))
-        return 0
-    return run([SimulatorNode], argv, prog="simulator")
+    return node_main("simulator", [SimulatorNode], argv)
 
 
 if __name__ == "__main__":
