@@ -67,3 +67,22 @@ def test_gap_detector_estimates_the_rate_from_stamps():
     assert g.sample_rate == pytest.approx(FS)
     assert g.check(stamp_ns(7 * 1024, FS), 1024) == 2 * 1024
     assert g.gaps == 1
+
+
+def test_automatic_window_holds_whole_turns_of_both_shafts(cfg):
+    from gear_sim_ros.analysis.spectrum import line_amplitudes
+    mon = WindowedMonitor(GearSpec(58, 47), FS, window_s=0.0, hop_s=1.0, window="rect")
+    out, acc = [], []
+    for stamp, cols, b in blocks(cfg, 400, severity=1.0):
+        out += mon.feed(stamp, cols).results
+        acc.append(b.acc[:, 1])
+    assert out
+    r = out[0]
+    # 47 pinion turns = 58 gear turns = 1.88 s at 1500 rpm
+    assert (r.t_end - r.t_start) == pytest.approx(1.88)
+    # every order falls on a bin: the rect-window reading equals the exact DFT at
+    # the mesh frequency and at its sidebands (no leakage, no scalloping)
+    x = np.concatenate(acc)[:int(1.88 * FS)]
+    exact = line_amplitudes(x, FS, [1425.0, 1450.0, 1475.0])
+    got = [r.values["lsb_1_1"][1], r.values["mesh_1"][1], r.values["usb_1_1"][1]]
+    assert np.allclose(got, exact, rtol=1e-9)

@@ -218,7 +218,12 @@ class IndicatorEngine:
                              f"{min(pinion_hz, gear_hz):.2f} Hz: it needs at least "
                              f"{need:.3f} s ({math.ceil(need * fs)} samples)")
 
-    def compute(self, x, fs: float, pinion_hz: float, angle=None) -> dict:
+    def compute(self, x, fs: float, pinion_hz: float, angle=None,
+                synchronous: bool = False) -> dict:
+        """Indicators of one window. ``synchronous``: the window holds whole turns
+        of both shafts, so every line sits on a bin and is read there directly
+        (exact for rect and Hann); otherwise lines are found near their expected
+        frequency and refined by interpolation."""
         x = np.atleast_2d(np.asarray(x, dtype=float))
         self.check_window(x.shape[-1], fs, pinion_hz)
         out = {}
@@ -229,14 +234,19 @@ class IndicatorEngine:
         with np.errstate(divide="ignore", invalid="ignore"):
             out["crest_factor"] = np.max(np.abs(d), axis=-1) / rms
         freqs, amp = amplitude_spectrum(x, fs, self.window)
+        df = freqs[1] - freqs[0]
+        if synchronous:
+            line = lambda f: amp[..., int(round(f / df))]  # noqa: E731
+        else:
+            line = lambda f: interpolated_peak(freqs, amp, f, self.window)[1]  # noqa: E731
         fm = self.gear.teeth_pinion * pinion_hz
         for k in range(1, self.n_harmonics + 1):
-            _, mesh = interpolated_peak(freqs, amp, k * fm, self.window)
+            mesh = line(k * fm)
             out[f"mesh_{k}"] = mesh
             side = {}
             for n in range(1, 7):
-                side[-n] = interpolated_peak(freqs, amp, k * fm - n * pinion_hz, self.window)[1]
-                side[n] = interpolated_peak(freqs, amp, k * fm + n * pinion_hz, self.window)[1]
+                side[-n] = line(k * fm - n * pinion_hz)
+                side[n] = line(k * fm + n * pinion_hz)
             for n in range(1, self.n_sidebands + 1):
                 out[f"lsb_{k}_{n}"] = side[-n]
                 out[f"usb_{k}_{n}"] = side[n]

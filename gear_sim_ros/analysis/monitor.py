@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..table import GapDetector
-from .indicators import GearSpec, IndicatorEngine
+from .indicators import GearSpec, IndicatorEngine, minimum_window, synchronous_window
 
 ACC_CHANNELS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
 
@@ -49,8 +49,9 @@ class WindowedMonitor:
     def __init__(self, gear: GearSpec, sample_rate: float | None, window_s: float = 1.0,
                  hop_s: float = 0.5, channels=ACC_CHANNELS, window: str = "hann",
                  n_harmonics: int = 3, n_sidebands: int = 3, speed_hz: float | None = None):
-        if not window_s > 0:
-            raise ValueError(f"window_s = {window_s!r} is not allowed: must be > 0")
+        if not window_s >= 0:
+            raise ValueError(f"window_s = {window_s!r} is not allowed: must be > 0, or 0 for "
+                             "automatic")
         if not hop_s > 0:
             raise ValueError(f"hop_s = {hop_s!r} is not allowed: must be > 0")
         self.engine = IndicatorEngine(gear, n_harmonics, n_sidebands, window)
@@ -60,6 +61,7 @@ class WindowedMonitor:
         self.speed_hz = speed_hz
         self.gaps = GapDetector(sample_rate)
         self._pending = None           # first block, while the rate is unknown
+        self._synchronous = False      # the automatic window holds whole turns
         self.windows = 0
         self.reset()
 
@@ -67,10 +69,28 @@ class WindowedMonitor:
     def sample_rate(self):
         return self.gaps.sample_rate
 
+    def window_samples(self, fs: float, pinion_hz: float | None) -> int:
+        """Samples per window. ``window_s = 0`` (automatic): the shortest window
+        holding whole turns of both shafts that resolves the sidebands, so every
+        order falls on a bin; if no whole number of samples does, the minimum
+        that resolves them."""
+        if self.window_s > 0:
+            return int(round(self.window_s * fs))
+        if pinion_hz is None:
+            raise ValueError("window_s = 0 (automatic) needs the shaft speed")
+        z1, z2 = self.gear.teeth_pinion, self.gear.teeth_gear
+        need = minimum_window(min(pinion_hz, pinion_hz * z1 / z2))
+        n = synchronous_window(fs, pinion_hz, z1, z2, need)
+        if n is None or n > 8 * need * fs:
+            self._synchronous = False
+            return int(math.ceil(need * fs))
+        self._synchronous = True
+        return n
+
     def check(self, pinion_hz: float, fs: float | None = None):
         """Raise ValueError if the window cannot resolve the sidebands at this speed."""
         fs = fs or self.sample_rate or 51200.0
-        self.engine.check_window(int(round(self.window_s * fs)), fs, pinion_hz)
+        self.engine.check_window(self.window_samples(fs, pinion_hz), fs, pinion_hz)
 
     def reset(self):
         """Forget the buffered samples (after a gap): the next window starts afresh."""
@@ -79,6 +99,7 @@ class WindowedMonitor:
         self._base = 0          # samples since the reset at buffer position 0
         self._next_end = None   # end (samples since reset) of the next window
         self._t0_ns = None      # stamp of sample 0 since the reset
+        self._win = None        # samples per window in use
 
     def feed(self, stamp_ns: int, columns: dict) -> MonitorEvents:
         """Add one block; returns the windows it completes and any gap before it."""
@@ -100,18 +121,20 @@ class WindowedMonitor:
 
     def _feed(self, stamp_ns: int, columns: dict) -> list:
         fs = self.sample_rate
-        win = int(round(self.window_s * fs))
+        angle = columns.get("pinion_angle")
+        win = self.window_samples(fs, self._speed_of(angle, fs))
         hop = max(1, int(round(self.hop_s * fs)))
         data = np.stack([np.asarray(columns[c], dtype=float) for c in self.channels])
-        angle = columns.get("pinion_angle")
         rows = len(self.channels) + (angle is not None)
         if angle is not None:
             data = np.vstack([data, np.asarray(angle, dtype=float)[None, :]])
         n = data.shape[1]
-        if self._buf is None or self._buf.shape[0] != rows:
+        if self._buf is None or self._buf.shape[0] != rows or win != self._win:
+            # first block, or the automatic window changed with the speed: restart
             self._buf = np.empty((rows, 2 * win + n))
             self._fill, self._base, self._next_end = 0, 0, win
             self._t0_ns = stamp_ns
+            self._win = win
         if self._buf.shape[1] - self._fill < n:
             # keep the last window's worth, drop the rest (amortised: once per window)
             keep = min(win, self._fill)
@@ -131,6 +154,16 @@ class WindowedMonitor:
             self.windows += 1
         return out
 
+    def _speed_of(self, angle, fs: float) -> float | None:
+        """Pinion rate [Hz] from a block's angle column (rounded to 1e-3 Hz, so the
+        automatic window stays put at a steady speed), else the given speed."""
+        if self.window_s > 0:
+            return self.speed_hz
+        if angle is not None and len(angle) > 1:
+            turns = np.unwrap(np.asarray(angle, dtype=float))
+            return round(abs(turns[-1] - turns[0]) / (2 * math.pi) * fs / (len(angle) - 1), 3)
+        return self.speed_hz
+
     def _compute(self, a: int, b: int, fs: float, have_angle: bool) -> WindowResult:
         nch = len(self.channels)
         x = self._buf[:nch, a:b]
@@ -143,6 +176,7 @@ class WindowedMonitor:
         if pinion_hz is None:
             raise ValueError("no shaft speed: the stream has no pinion_angle column and no "
                              "speed was given")
-        values = self.engine.compute(x, fs, pinion_hz, angle)
+        values = self.engine.compute(x, fs, pinion_hz, angle,
+                                     synchronous=self.window_s == 0 and self._synchronous)
         t_start = self._t0_ns / 1e9 + (self._base + a) / fs
         return WindowResult(t_start, t_start + (b - a) / fs, pinion_hz, self.channels, values)

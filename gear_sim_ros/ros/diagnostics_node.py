@@ -53,7 +53,8 @@ class DiagnosticsNode(Node):
         P = ParameterDescriptor
         self.declare_parameter("window_s", 1.0, P(
             description="window length, s; must resolve sidebands at the slower shaft's rate "
-                        "(10 of its periods)", **_range(0.01, 60.0)))
+                        "(10 of its periods); 0: automatic, whole turns of both shafts",
+            **_range(0.0, 60.0)))
         self.declare_parameter("hop_s", 0.5, P(description="time between windows, s",
                                                 **_range(0.01, 600.0)))
         self.declare_parameter("window", "hann", P(
@@ -132,7 +133,7 @@ class DiagnosticsNode(Node):
                 f"window = {cur['window']!r} is not allowed: one of {', '.join(WINDOWS)}"))
         slow = min(self.pinion_hz, self.pinion_hz * self.gear.teeth_pinion / self.gear.teeth_gear)
         need = minimum_window(slow)
-        if cur["window_s"] < need:
+        if 0 < cur["window_s"] < need or cur["window_s"] < 0:
             return SetParametersResult(successful=False, reason=(
                 f"window_s = {cur['window_s']:g} is too short to resolve sidebands at "
                 f"{slow:.2f} Hz: it needs at least {need:.3f} s"))
