@@ -13,6 +13,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
@@ -20,8 +21,11 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- the compiled integrator kernel; on PyPI as numba (see README, "Dependencies") -->
   <exec_depend>python3-numba</exec_depend>
+  <!-- recordings: the PyPI packages mcap and mcap-ros2-support, which have no
+       rosdep key we could confirm; setup.py installs them with pip -->
 
   <test_depend>python3-pytest</test_depend>
+  <!-- also from pip for the tests: rosbags (an independent MCAP reader) and colcon -->
 
   <export>
     <build_type>ament_python</build_type>
