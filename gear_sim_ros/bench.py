@@ -88,11 +88,12 @@ def convergence(cfg, settle_s: float = 0.5, coarse: int = 4, fine: int = 8):
             channels = [c for c, name in enumerate(ACC_COLUMNS)
                         if m != "none" or not name.endswith("_x")]
             cols = [0, 1, 2] if s > 0 else [1]
-            rel = np.abs(a / b - 1)[np.ix_(channels, range(3), cols)]
+            sel = np.ix_(channels, range(3), cols)
+            rel = np.abs(a[sel] / b[sel] - 1)
             worst = np.unravel_index(np.argmax(rel), rel.shape)
             rows.append((m, s, float(rel.max()), ACC_COLUMNS[channels[worst[0]]],
                          worst[1] + 1, ("lower", "mesh", "upper")[cols[worst[2]]],
-                         float(b[np.ix_(channels, range(3), cols)][worst])))
+                         float(b[sel][worst])))
     return rows
 
 
