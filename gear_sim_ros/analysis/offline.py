@@ -175,5 +175,5 @@ def _shade(ax, conditions, fs, end):
         ax.axvspan(starts[i], stop, color=(1.0, 1 - 0.6 * sev, 1 - 0.6 * sev), alpha=0.5, lw=0)
         if ax.get_subplotspec().is_first_row():
             model = FRICTION_MODELS[int(c["friction_model"])]
-            ax.text(starts[i], 1.02, f"{sev:.0%} {model}", transform=ax.get_xaxis_transform(),
-                    fontsize=7, va="bottom")
+            ax.text(starts[i], 0.96, f" {sev:.0%} {model}", transform=ax.get_xaxis_transform(),
+                    fontsize=8, va="top")
