@@ -160,49 +160,39 @@ NODE_COMMANDS = {
 
 def node_help(name: str) -> str:
     from .config import read_parameters
-    from .parameters import STREAM, STREAM_DEFAULTS, condition_specs
-    help_, module = NODE_COMMANDS[name]
+    from .parameters import (DIAGNOSTICS, RECORDER, STREAM, STREAM_DEFAULTS, condition_specs,
+                             help_lines)
+    help_, _module = NODE_COMMANDS[name]
     defaults, path = read_parameters(None)
-    if name == "recorder":
-        return "\n".join([
-            f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
-            "", help_ + ".", "", "parameters (read-only): output (default "
-            "gear_sim_<date>_<time>.mcap), topics, overwrite, split_size_mb, split_duration_s,"
-            " compression (zstd | lz4 | none)",
-            f"example: gear-sim {name} --ros-args -p output:=run.mcap"])
+    opts = " [--no-record]" if name == "pipeline" else ""
+    lines = [f"usage: gear-sim {name}{opts} [--ros-args ...]   (ROS: ros2 run gear_sim_ros "
+             f"{name})", "", help_ + ".", ""]
+    teeth = int(defaults["geometry"]["teeth_pinion"])
     if name == "pipeline":
-        return "\n".join([
-            f"usage: gear-sim {name} [--no-record] [--ros-args ...]   (ROS: ros2 run "
-            f"gear_sim_ros {name})", "", help_ + ".", "",
+        return "\n".join(lines + [
             "ROS arguments reach every node; the simulator's, diagnostics' and recorder's "
             "parameters are listed by 'gear-sim simulator --help', 'gear-sim diagnostics "
             "--help', 'gear-sim recorder --help'.", "",
             f"example: gear-sim {name} --ros-args -p duration_s:=30.0 -p output:=demo.mcap "
             f"-p scenario_file:={path.parent / 'demo_scenario.yaml'}"])
-    if name == "diagnostics":
-        return "\n".join([
-            f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
-            "", help_ + ".", "", "parameters: window_s, hop_s, window, n_harmonics, "
-            "n_sidebands, channels, threshold_names, threshold_warn, threshold_error, "
-            "stale_timeout_s, hardware_id, teeth_pinion, teeth_gear, speed_rpm",
-            "(see the README, 'Diagnostics node', for ranges and defaults)"])
-    lines = [f"usage: gear-sim {name} [--ros-args ...]   (ROS: ros2 run gear_sim_ros {name})",
-             "", help_ + ".", "",
-             "ROS arguments are passed through, for example:",
-             f"  gear-sim {name} --ros-args -p severity:=0.5 -p friction_model:=coulomb",
-             f"  gear-sim {name} --ros-args --params-file {path}", "",
-             "parameters (change live with 'ros2 param set', except read-only ones):"]
-    specs = condition_specs(int(defaults["geometry"]["teeth_pinion"])) + STREAM
-    for s in specs:
-        rng = f" [{s.low:g}, {s.high:g}]" if s.low is not None else ""
-        if s.choices:
-            rng = " {" + ", ".join(s.choices) + "}"
-        d = defaults.get(s.name, STREAM_DEFAULTS.get(s.name))
-        ro = " (read-only)" if s.read_only else ""
-        lines.append(f"  {s.name:<22} {s.type.__name__:<5}{rng:<18} default {d!r}{ro}")
-        lines.append(f"      {s.description}")
-    lines.append("  geometry.*, model.*, sampling.*: read-only model parameters, see "
-                 f"{path}")
+    examples = {
+        "simulator": ["  gear-sim simulator --ros-args -p severity:=0.5 -p friction_model:=coulomb",
+                      f"  gear-sim simulator --ros-args --params-file {path}"],
+        "diagnostics": ["  gear-sim diagnostics --ros-args -p window_s:=0.0 -p hop_s:=1.0"],
+        "recorder": ["  gear-sim recorder --ros-args -p output:=run.mcap -p split_size_mb:=500.0"],
+    }[name]
+    lines += ["ROS arguments are passed through, for example:"] + examples + [
+        "", "parameters (change live with 'ros2 param set', except read-only ones):"]
+    if name == "simulator":
+        lines += help_lines(condition_specs(teeth) + STREAM, {**STREAM_DEFAULTS, **defaults})
+        lines.append("  geometry.*, model.*, sampling.*: read-only model parameters, see "
+                     f"{path}")
+    elif name == "diagnostics":
+        lines += help_lines(DIAGNOSTICS, {"teeth_pinion": teeth,
+                                          "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
+                                          "speed_rpm": defaults["speed_rpm"]})
+    else:
+        lines += help_lines(RECORDER, {})
     return "\n".join(lines)
 
 

@@ -26,6 +26,7 @@ class ParamSpec:
     high: float | None = None
     read_only: bool = False
     choices: tuple = ()
+    default: object = None     # when the parameters file does not give one
 
 
 def condition_specs(teeth_pinion: int) -> tuple[ParamSpec, ...]:
@@ -74,7 +75,7 @@ STREAM = (
 )
 STREAM_DEFAULTS = {"real_time_factor": 1.0, "block_size": 512, "publish_ground_truth": True,
                    "scenario_file": "", "frame_id": "gearbox", "duration_s": 0.0,
-                   "wait_for_subscribers": 0, "settle_s": 0.5}
+                   "wait_for_subscribers": 0, "settle_s": 0.5, "seed": 0}
 
 
 def fixed_specs(values: dict) -> list[ParamSpec]:
@@ -101,3 +102,63 @@ def check_value(spec: ParamSpec, value) -> str | None:
             return (f"{spec.name} = {value!r} is not allowed: must lie in "
                     f"[{spec.low:g}, {spec.high:g}]")
     return None
+
+
+#: the diagnostics node's parameters (defaults here: the parameters file is the simulator's)
+DIAGNOSTICS = (
+    ParamSpec("window_s", float, "window length, s; must hold 10 periods of the slower shaft "
+              "to resolve its sidebands; 0: automatic, whole turns of both shafts", 0.0, 60.0,
+              default=1.0),
+    ParamSpec("hop_s", float, "time between windows, s", 0.01, 600.0, default=0.5),
+    ParamSpec("window", str, "FFT window", choices=("hann", "flattop", "rect"),
+              default="hann"),
+    ParamSpec("n_harmonics", int, "mesh harmonics analysed", 1, 10, default=3),
+    ParamSpec("n_sidebands", int, "sidebands per side reported", 1, 6, default=3),
+    ParamSpec("channels", list, "vibration columns analysed", read_only=True,
+              default=["pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z"]),
+    ParamSpec("threshold_names", list, "indicators with alarm levels",
+              default=["fm4", "ser_1"]),
+    ParamSpec("threshold_warn", list, "WARN level of each threshold_names entry",
+              default=[4.0, 0.3]),
+    ParamSpec("threshold_error", list, "ERROR level of each threshold_names entry",
+              default=[8.0, 0.6]),
+    ParamSpec("stale_timeout_s", float, "wall seconds without data before the stream is STALE",
+              0.1, 600.0, default=2.0),
+    ParamSpec("hardware_id", str, "REP 107 hardware_id", default="gearbox"),
+    ParamSpec("teeth_pinion", int, "pinion teeth (default: the parameters file)", 5, 1000,
+              read_only=True),
+    ParamSpec("teeth_gear", int, "gear teeth (default: the parameters file)", 5, 1000,
+              read_only=True),
+    ParamSpec("speed_rpm", float, "pinion speed used until the stream or the condition topic "
+              "gives one, rpm", 10.0, 6000.0),
+)
+
+#: the recorder's parameters
+RECORDER = (
+    ParamSpec("output", str, "MCAP file to write (empty: gear_sim_<date>_<time>.mcap here)",
+              read_only=True, default=""),
+    ParamSpec("topics", list, "topics to record", read_only=True,
+              default=["gearbox/vibration", "gearbox/ground_truth", "gearbox/condition",
+                       "gearbox/indicators", "/diagnostics", "/clock", "/parameter_events"]),
+    ParamSpec("overwrite", bool, "replace an existing file", read_only=True, default=False),
+    ParamSpec("split_size_mb", float, "start a new file after this many MB (0: never)",
+              0.0, 1e6, read_only=True, default=0.0),
+    ParamSpec("split_duration_s", float, "start a new file after this many seconds (0: never)",
+              0.0, 1e7, read_only=True, default=0.0),
+    ParamSpec("compression", str, "chunk compression", choices=("zstd", "lz4", "none"),
+              read_only=True, default="zstd"),
+)
+
+
+def help_lines(specs, defaults: dict) -> list[str]:
+    """Two lines per parameter: name, type, range, default; then its description."""
+    lines = []
+    for s in specs:
+        rng = f" [{s.low:g}, {s.high:g}]" if s.low is not None else ""
+        if s.choices:
+            rng = " {" + ", ".join(s.choices) + "}"
+        d = defaults.get(s.name, s.default)
+        ro = " (read-only)" if s.read_only else ""
+        lines.append(f"  {s.name:<22} {s.type.__name__:<5}{rng:<18} default {d!r}{ro}")
+        lines.append(f"      {s.description}")
+    return lines

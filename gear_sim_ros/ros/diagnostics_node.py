@@ -21,69 +21,31 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import PointCloud2
 
 from ..analysis.indicators import GearSpec, minimum_window
-from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor
+from ..analysis.monitor import WindowedMonitor
 from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
+from ..parameters import DIAGNOSTICS
 from ..table import read_columns, stamp_to_ns
 from .messages import status, table_msg
 from .runner import node_main
-from .simulator_node import LATCHED_QOS, STREAM_QOS
-
-DEFAULT_THRESHOLDS = {"fm4": (4.0, 8.0), "ser_1": (0.3, 0.6)}
-
-
-def _range(lo, hi, integer=False):
-    if integer:
-        return {"integer_range": [IntegerRange(from_value=lo, to_value=hi, step=1)]}
-    return {"floating_point_range": [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]}
-
+from .simulator_node import LATCHED_QOS, STREAM_QOS, descriptor
 
 class DiagnosticsNode(Node):
     def __init__(self, name: str = "gear_diagnostics", **kwargs):
         super().__init__(name, **kwargs)
         defaults, _ = read_parameters(None)
-        geo = defaults["geometry"]
-        P = ParameterDescriptor
-        self.declare_parameter("window_s", 1.0, P(
-            description="window length, s; must resolve sidebands at the slower shaft's rate "
-                        "(10 of its periods); 0: automatic, whole turns of both shafts",
-            **_range(0.0, 60.0)))
-        self.declare_parameter("hop_s", 0.5, P(description="time between windows, s",
-                                                **_range(0.01, 600.0)))
-        self.declare_parameter("window", "hann", P(
-            description="FFT window: " + " | ".join(WINDOWS), additional_constraints=
-            "one of: " + ", ".join(WINDOWS)))
-        self.declare_parameter("n_harmonics", 3, P(description="mesh harmonics analysed",
-                                                     **_range(1, 10, True)))
-        self.declare_parameter("n_sidebands", 3, P(description="sidebands per side reported",
-                                                     **_range(1, 6, True)))
-        self.declare_parameter("channels", list(ACC_CHANNELS), P(
-            description="vibration columns analysed", read_only=True))
-        self.declare_parameter("threshold_names", list(DEFAULT_THRESHOLDS), P(
-            description="indicators with alarm levels"))
-        self.declare_parameter("threshold_warn", [v[0] for v in DEFAULT_THRESHOLDS.values()],
-                               P(description="WARN level of each threshold_names entry"))
-        self.declare_parameter("threshold_error", [v[1] for v in DEFAULT_THRESHOLDS.values()],
-                               P(description="ERROR level of each threshold_names entry"))
-        self.declare_parameter("stale_timeout_s", 2.0, P(
-            description="wall seconds without data before the stream is STALE",
-            **_range(0.1, 600.0)))
-        self.declare_parameter("hardware_id", "gearbox", P(description="REP 107 hardware_id"))
-        self.declare_parameter("teeth_pinion", int(geo["teeth_pinion"]), P(
-            description="pinion teeth (the gear data the indicators use)", read_only=True,
-            **_range(5, 1000, True)))
-        self.declare_parameter("teeth_gear", int(geo["teeth_gear"]), P(
-            description="gear teeth", read_only=True, **_range(5, 1000, True)))
-        self.declare_parameter("speed_rpm", float(defaults["speed_rpm"]), P(
-            description="pinion speed used until the stream or the condition topic gives "
-                        "one, rpm", **_range(10.0, 6000.0)))
+        own = {"teeth_pinion": int(defaults["geometry"]["teeth_pinion"]),
+               "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
+               "speed_rpm": float(defaults["speed_rpm"])}
+        for spec in DIAGNOSTICS:
+            self.declare_parameter(spec.name, own.get(spec.name, spec.default),
+                                   descriptor(spec))
 
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         self.gear = GearSpec(int(g("teeth_pinion")), int(g("teeth_gear")))

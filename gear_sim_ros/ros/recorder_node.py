@@ -15,7 +15,7 @@ import time
 from datetime import datetime
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterEvent
+from rcl_interfaces.msg import ParameterEvent
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -23,13 +23,11 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
 
 from ..errors import GearSimError
+from ..parameters import RECORDER
 from ..recording.writer import INFINITE, McapWriter
 from .messages import message_class, status
 from .runner import node_main
-from .simulator_node import LATCHED_QOS, STREAM_QOS
-
-DEFAULT_TOPICS = ["gearbox/vibration", "gearbox/ground_truth", "gearbox/condition",
-                  "gearbox/indicators", "/diagnostics", "/clock", "/parameter_events"]
+from .simulator_node import LATCHED_QOS, STREAM_QOS, descriptor
 
 #: message class and subscription QoS of the topics the recorder knows
 KNOWN = {
@@ -72,22 +70,8 @@ def qos_dicts(profiles) -> list[dict]:
 class RecorderNode(Node):
     def __init__(self, name: str = "gear_recorder", **kwargs):
         super().__init__(name, **kwargs)
-        P = ParameterDescriptor
-        self.declare_parameter("output", "", P(
-            description="MCAP file to write (empty: gear_sim_<date>_<time>.mcap here)",
-            read_only=True))
-        self.declare_parameter("topics", DEFAULT_TOPICS, P(
-            description="topics to record", read_only=True))
-        self.declare_parameter("overwrite", False, P(
-            description="replace an existing file", read_only=True))
-        self.declare_parameter("split_size_mb", 0.0, P(
-            description="start a new file after this many MB (0: never)", read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1e6, step=0.0)]))
-        self.declare_parameter("split_duration_s", 0.0, P(
-            description="start a new file after this many seconds (0: never)", read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1e7, step=0.0)]))
-        self.declare_parameter("compression", "zstd", P(
-            description="chunk compression: zstd | lz4 | none", read_only=True))
+        for spec in RECORDER:
+            self.declare_parameter(spec.name, spec.default, descriptor(spec))
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         output = g("output") or datetime.now().strftime("gear_sim_%Y%m%d_%H%M%S.mcap")
         self.writer = McapWriter(output, overwrite=bool(g("overwrite")),

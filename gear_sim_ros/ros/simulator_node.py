@@ -25,7 +25,6 @@ import sys
 import time
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
@@ -294,46 +293,6 @@ def _default(defaults: dict, spec: ParamSpec):
     if spec.type is int:
         return int(v)
     return v
-
-
-def run(node_factories, argv=None, prog="gear_sim_ros"):
-    """Init rclpy, build the nodes, spin them, and shut down cleanly on Ctrl-C or
-    SIGTERM (each node's ``close()`` runs first, so a recorder finishes its
-    file). Returns an exit code.
-
-    One single-threaded executor serves all nodes: rclpy's
-    MultiThreadedExecutor busy-spins while a timer callback runs (rclpy issue
-    #1223) and starved the simulator to a few per cent of real time here; the
-    callbacks hold the GIL anyway, so threads would not run them in parallel.
-    """
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-    rclpy.init(args=argv)
-    nodes = []
-    code = 0
-    executor = SingleThreadedExecutor()
-    try:
-        for make in node_factories:
-            nodes.append(make())
-            executor.add_node(nodes[-1])
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except GearSimError as e:
-        print(f"{prog}: error: {e}", file=sys.stderr)
-        code = 2
-    except (rclpy.exceptions.InvalidParameterValueException,
-            rclpy.exceptions.ParameterException) as e:
-        print(f"{prog}: error: {e}", file=sys.stderr)
-        code = 2
-    finally:
-        executor.shutdown(timeout_sec=1.0)
-        for n in reversed(nodes):
-            close = getattr(n, "close", None)
-            if close:
-                close()
-            n.destroy_node()
-        rclpy.try_shutdown()
-    return code
 
 
 def main(argv=None):
