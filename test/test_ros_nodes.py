@@ -280,3 +280,21 @@ def test_pipeline_shuts_down_cleanly(sig, tmp_path):
     out, err = p.communicate(timeout=20)
     assert p.returncode == 0, err
     assert "Traceback" not in err and "simulating at 51200 Hz" in err + out
+
+
+def test_simulator_says_when_it_cannot_keep_up(graph):
+    # 100 x real time is beyond this machine (the kernel alone reaches ~25 x)
+    sim = sim_node(graph, real_time_factor=100.0, block_size=4096)
+    probe = graph.probe()
+    statuses = []
+    probe.create_subscription(DiagnosticArray, "/diagnostics",
+                              lambda m: statuses.extend(m.status), 10)
+    ok = graph.spin_until(lambda: any(s.name == "gear_simulator: stream" and s.level == b"\x01"
+                                      for s in statuses), timeout=10)
+    assert ok, [(s.name, s.level, s.message) for s in statuses]
+    st = [s for s in statuses if s.name == "gear_simulator: stream" and s.level == b"\x01"][-1]
+    assert "cannot keep up" in st.message
+    lag = float({kv.key: kv.value for kv in st.values}["lag_s"])
+    assert lag > 0.1
+    # it slowed down but skipped nothing: every sample up to now was produced
+    assert sim.sim.sample_index == sim.blocks * 4096 + int(0.5 * FS)
