@@ -42,15 +42,19 @@ def _rtf(sim: GearboxSimulator, seconds: float, repeats: int = 3) -> float:
     return n / sim.params.sample_rate / best
 
 
-def _scipy_rtf(sim: GearboxSimulator, seconds: float, method: str) -> tuple[float, int]:
+def _scipy_rtf(sim: GearboxSimulator, seconds: float, method: str,
+               compiled: bool = True) -> tuple[float, int]:
+    """solve_ivp on the model's equations; ``compiled=False`` runs the same
+    right-hand side as plain Python (numba keeps the source as ``py_func``)."""
     from scipy.integrate import solve_ivp
     P, table, n_tab = sim._P, sim._karr, sim._karr.shape[0]
     omega = sim.condition.speed
     dy = np.empty(20)
+    rhs = K._rhs if compiled else K._rhs.py_func
 
     def fun(t, y):
         frac = (omega * t / (2 * math.pi)) % 1.0
-        K._rhs(y, dy, frac, P, table, n_tab)
+        rhs(y, dy, frac, P, table, n_tab)
         return dy.copy()
 
     y0 = sim.state
@@ -114,14 +118,20 @@ def run_benchmark(config=None, seconds: float = 10.0, scipy_seconds: float = 0.0
     plain = _rtf(GearboxSimulator(p.with_(substeps=8), cfg.condition), seconds / 2)
     print(f"  same kernel, RK4 x8 substeps             : {plain:8.2f} x real time")
     base = {}
+    _scipy_rtf(sim, 1e-4, "RK45")                          # warm up
     for method in ("RK45", "LSODA"):
         rtf, nfev = _scipy_rtf(sim, scipy_seconds, method)
         base[method] = rtf
         print(f"  scipy solve_ivp {method:<5} (rtol 1e-6)       : {rtf:8.5f} x real time "
               f"({nfev} evaluations for {scipy_seconds * 1e3:g} ms)")
+    _scipy_rtf(sim, 1e-4, "RK45", compiled=False)          # warm up
+    py_rtf, nfev = _scipy_rtf(sim, scipy_seconds, "RK45", compiled=False)
+    print(f"  scipy solve_ivp RK45, pure-Python rhs   : {py_rtf:8.5f} x real time "
+          f"({nfev} evaluations for {scipy_seconds * 1e3:g} ms)")
     print(f"  ratio ours / RK4 x8        : {ours / plain:8.2f}")
     for method, rtf in base.items():
-        print(f"  ratio ours / solve_ivp {method:<5}: {ours / rtf:8.0f}")
+        print(f"  ratio ours / solve_ivp {method:<5}: {ours / rtf:8.0f}   (compiled rhs)")
+    print(f"  ratio ours / solve_ivp RK45 : {ours / py_rtf:8.0f}   (pure-Python rhs)")
     print(f"  target: >= 20 x real time -> {'met' if ours >= 20 else 'NOT met'}")
 
     t = []
