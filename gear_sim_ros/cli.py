@@ -98,7 +98,13 @@ def _run_study(args) -> int:
           + ", ".join(summary["files"]))
     print("the paper's conclusions, checked on our model (details in conclusions.json):")
     for c in summary["conclusions"].values():
-        print(f"  {'holds   ' if c['holds'] else 'NOT held'}  {c['claim']}")
+        verdict = "holds" if c["holds"] else "NOT held"
+        per = c.get("per_model_per_harmonic")
+        if per and not c["holds"]:
+            where = [h + 1 for h in range(3) if all(v[h] for v in per.values())]
+            if where:
+                verdict = "partly: harmonic " + ", ".join(map(str, where))
+        print(f"  {verdict:<22} {c['claim']}")
     return 0
 
 
