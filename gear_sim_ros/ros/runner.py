@@ -38,6 +38,11 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
             rclpy.exceptions.ParameterException) as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         code = 2
+    except Exception:
+        # Ctrl-C / SIGTERM shut the context down while a callback was publishing:
+        # its "context is invalid" error is part of the shutdown, not a failure
+        if rclpy.ok():
+            raise
     finally:
         executor.shutdown(timeout_sec=1.0)
         for n in reversed(nodes):
