@@ -166,8 +166,7 @@ NODE_COMMANDS = {
 
 def node_help(name: str) -> str:
     from .config import read_parameters
-    from .parameters import (DIAGNOSTICS, RECORDER, STREAM, STREAM_DEFAULTS, condition_specs,
-                             help_lines)
+    from .parameters import DIAGNOSTICS, RECORDER, STREAM, condition_specs, help_lines
     help_, _module = NODE_COMMANDS[name]
     defaults, path = read_parameters(None)
     opts = " [--no-record]" if name == "pipeline" else ""
@@ -190,7 +189,7 @@ def node_help(name: str) -> str:
     lines += ["ROS arguments are passed through, for example:"] + examples + [
         "", "parameters (change live with 'ros2 param set', except read-only ones):"]
     if name == "simulator":
-        lines += help_lines(condition_specs(teeth) + STREAM, {**STREAM_DEFAULTS, **defaults})
+        lines += help_lines(condition_specs(teeth) + STREAM, defaults)
         lines.append("  geometry.*, model.*, sampling.*: read-only model parameters, see "
                      f"{path}")
     elif name == "diagnostics":

@@ -57,25 +57,36 @@ _CONDITION = (
 )
 STREAM = (
     ParamSpec("real_time_factor", float, "simulated seconds per wall second (1 = real time)",
-              0.01, 100.0),
-    ParamSpec("block_size", int, "samples per published block", 16, 65536),
-    ParamSpec("publish_ground_truth", bool, "publish the ground-truth table topic"),
-    ParamSpec("seed", int, "seed of the sensor noise", 0, 2 ** 31 - 1, read_only=True),
+              0.01, 100.0, default=1.0),
+    ParamSpec("block_size", int, "samples per published block", 16, 65536, default=512),
+    ParamSpec("publish_ground_truth", bool, "publish the ground-truth table topic",
+              default=True),
+    ParamSpec("seed", int, "seed of the sensor noise", 0, 2 ** 31 - 1, read_only=True,
+              default=0),
     ParamSpec("scenario_file", str, "YAML file of condition changes in simulated time "
-              "(empty: none)", read_only=True),
-    ParamSpec("frame_id", str, "frame of the accelerometers (header.frame_id)", read_only=True),
+              "(empty: none)", read_only=True, default=""),
+    ParamSpec("frame_id", str, "frame of the accelerometers (header.frame_id)", read_only=True,
+              default="gearbox"),
     ParamSpec("duration_s", float, "simulated seconds to stream, then shut down (0: until "
-              "Ctrl-C)", 0.0, 1e7, read_only=True),
+              "Ctrl-C)", 0.0, 1e7, read_only=True, default=0.0),
     ParamSpec("settle_s", float, "simulated seconds run before the first block and not "
               "published, so the stream starts in steady state (stamps count from the start)",
-              0.0, 60.0, read_only=True),
+              0.0, 60.0, read_only=True, default=0.5),
     ParamSpec("wait_for_subscribers", int, "hold the stream until this many subscribers of "
               "gearbox/vibration are matched (at most 10 s), so none misses the start",
-              0, 100, read_only=True),
+              0, 100, read_only=True, default=0),
 )
-STREAM_DEFAULTS = {"real_time_factor": 1.0, "block_size": 512, "publish_ground_truth": True,
-                   "scenario_file": "", "frame_id": "gearbox", "duration_s": 0.0,
-                   "wait_for_subscribers": 0, "settle_s": 0.5, "seed": 0}
+
+
+def default_of(spec: ParamSpec, values: dict):
+    """A parameter's default: the parameters file's value if it gives one, else the
+    spec's own; numbers typed as the spec says (a file's 1 for a float is 1.0)."""
+    v = values.get(spec.name, spec.default)
+    if spec.type is float and v is not None:
+        return float(v)
+    if spec.type is int and v is not None:
+        return int(v)
+    return v
 
 
 def fixed_specs(values: dict) -> list[ParamSpec]:
@@ -157,7 +168,7 @@ def help_lines(specs, defaults: dict) -> list[str]:
         rng = f" [{s.low:g}, {s.high:g}]" if s.low is not None else ""
         if s.choices:
             rng = " {" + ", ".join(s.choices) + "}"
-        d = defaults.get(s.name, s.default)
+        d = default_of(s, defaults)
         ro = " (read-only)" if s.read_only else ""
         lines.append(f"  {s.name:<22} {s.type.__name__:<5}{rng:<18} default {d!r}{ro}")
         lines.append(f"      {s.description}")

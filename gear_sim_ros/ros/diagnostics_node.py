@@ -30,7 +30,7 @@ from ..analysis.indicators import GearSpec, minimum_window
 from ..analysis.monitor import WindowedMonitor
 from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
-from ..parameters import DIAGNOSTICS
+from ..parameters import DIAGNOSTICS, default_of
 from ..table import read_columns, stamp_to_ns
 from .messages import status, table_msg
 from .runner import node_main
@@ -44,8 +44,7 @@ class DiagnosticsNode(Node):
                "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
                "speed_rpm": float(defaults["speed_rpm"])}
         for spec in DIAGNOSTICS:
-            self.declare_parameter(spec.name, own.get(spec.name, spec.default),
-                                   descriptor(spec))
+            self.declare_parameter(spec.name, default_of(spec, own), descriptor(spec))
 
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         self.gear = GearSpec(int(g("teeth_pinion")), int(g("teeth_gear")))

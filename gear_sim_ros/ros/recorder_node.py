@@ -23,7 +23,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
 
 from ..errors import GearSimError
-from ..parameters import RECORDER
+from ..parameters import RECORDER, default_of
 from ..recording.writer import INFINITE, McapWriter
 from .messages import message_class, status
 from .runner import node_main
@@ -71,7 +71,7 @@ class RecorderNode(Node):
     def __init__(self, name: str = "gear_recorder", **kwargs):
         super().__init__(name, **kwargs)
         for spec in RECORDER:
-            self.declare_parameter(spec.name, spec.default, descriptor(spec))
+            self.declare_parameter(spec.name, default_of(spec, {}), descriptor(spec))
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         output = g("output") or datetime.now().strftime("gear_sim_%Y%m%d_%H%M%S.mcap")
         self.writer = McapWriter(output, overwrite=bool(g("overwrite")),

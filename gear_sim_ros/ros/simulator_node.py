@@ -36,7 +36,7 @@ from sensor_msgs.msg import PointCloud2
 
 from ..config import CONDITION_KEYS, NODE, parse_parameters, read_parameters
 from ..errors import GearSimError
-from ..parameters import STREAM, STREAM_DEFAULTS, ParamSpec, check_value, condition_specs, \
+from ..parameters import STREAM, ParamSpec, check_value, condition_specs, default_of, \
     fixed_specs
 from ..physics.simulator import ACC_COLUMNS, GearboxSimulator
 from ..scenario import Scenario
@@ -84,11 +84,8 @@ class SimulatorNode(Node):
         self._cond_specs = {s.name: s for s in condition_specs(geometry_teeth)}
         self._stream_specs = {s.name: s for s in STREAM}
         fixed = fixed_specs(defaults)
-        for s in self._cond_specs.values():
-            self.declare_parameter(s.name, _default(defaults, s), descriptor(s))
-        for s in self._stream_specs.values():
-            self.declare_parameter(s.name, defaults.get(s.name, STREAM_DEFAULTS.get(s.name)),
-                                   descriptor(s))
+        for s in (*self._cond_specs.values(), *self._stream_specs.values()):
+            self.declare_parameter(s.name, default_of(s, defaults), descriptor(s))
         for s in fixed:
             group, key = s.name.split(".", 1)
             self.declare_parameter(s.name, defaults[group][key], descriptor(s))
@@ -284,15 +281,6 @@ class SimulatorNode(Node):
         msg = DiagnosticArray(status=[stream, cond])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(msg)
-
-
-def _default(defaults: dict, spec: ParamSpec):
-    v = defaults.get(spec.name)
-    if spec.type is float:
-        return float(v)
-    if spec.type is int:
-        return int(v)
-    return v
 
 
 def main(argv=None):
