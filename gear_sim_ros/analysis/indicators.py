@@ -174,6 +174,10 @@ class GearSpec:
     teeth_pinion: int
     teeth_gear: int
 
+    def slower_shaft_hz(self, pinion_hz: float) -> float:
+        """Rate of the slower of the two shafts, whose sidebands a window must resolve."""
+        return min(pinion_hz, pinion_hz * self.teeth_pinion / self.teeth_gear)
+
 
 class IndicatorEngine:
     """Computes every indicator of a window of multi-channel vibration.
@@ -211,11 +215,11 @@ class IndicatorEngine:
         return out
 
     def check_window(self, n: int, fs: float, pinion_hz: float):
-        gear_hz = pinion_hz * self.gear.teeth_pinion / self.gear.teeth_gear
-        need = minimum_window(min(pinion_hz, gear_hz))
+        slow = self.gear.slower_shaft_hz(pinion_hz)
+        need = minimum_window(slow)
         if n / fs < need * (1 - 1e-9):
             raise ValueError(f"window of {n / fs:.3f} s is too short to resolve sidebands at "
-                             f"{min(pinion_hz, gear_hz):.2f} Hz: it needs at least "
+                             f"{slow:.2f} Hz: it needs at least "
                              f"{need:.3f} s ({math.ceil(need * fs)} samples)")
 
     def compute(self, x, fs: float, pinion_hz: float, angle=None,

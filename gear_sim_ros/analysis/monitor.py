@@ -79,18 +79,13 @@ class WindowedMonitor:
         if pinion_hz is None:
             raise ValueError("window_s = 0 (automatic) needs the shaft speed")
         z1, z2 = self.gear.teeth_pinion, self.gear.teeth_gear
-        need = minimum_window(min(pinion_hz, pinion_hz * z1 / z2))
+        need = minimum_window(self.gear.slower_shaft_hz(pinion_hz))
         n = synchronous_window(fs, pinion_hz, z1, z2, need)
         if n is None or n > 8 * need * fs:
             self._synchronous = False
             return int(math.ceil(need * fs))
         self._synchronous = True
         return n
-
-    def check(self, pinion_hz: float, fs: float | None = None):
-        """Raise ValueError if the window cannot resolve the sidebands at this speed."""
-        fs = fs or self.sample_rate or 51200.0
-        self.engine.check_window(self.window_samples(fs, pinion_hz), fs, pinion_hz)
 
     def reset(self):
         """Forget the buffered samples (after a gap): the next window starts afresh."""

@@ -92,7 +92,7 @@ class DiagnosticsNode(Node):
         if cur["window"] not in WINDOWS:
             return SetParametersResult(successful=False, reason=(
                 f"window = {cur['window']!r} is not allowed: one of {', '.join(WINDOWS)}"))
-        slow = min(self.pinion_hz, self.pinion_hz * self.gear.teeth_pinion / self.gear.teeth_gear)
+        slow = self.gear.slower_shaft_hz(self.pinion_hz)
         need = minimum_window(slow)
         if 0 < cur["window_s"] < need or cur["window_s"] < 0:
             return SetParametersResult(successful=False, reason=(
