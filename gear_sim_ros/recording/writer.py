@@ -25,15 +25,23 @@ from .schema import full_definition
 INFINITE = {"sec": 9223372036, "nsec": 854775807}
 
 
-def qos_yaml(reliability: str = "reliable", durability: str = "volatile",
-             history: str = "keep_last", depth: int = 10) -> str:
-    """``offered_qos_profiles`` for one publisher, every field present."""
+def qos_profile(history: str = "keep_last", depth: int = 10, reliability: str = "reliable",
+                durability: str = "volatile", deadline=None, lifespan=None,
+                liveliness: str = "automatic", liveliness_lease_duration=None,
+                avoid_ros_namespace_conventions: bool = False) -> dict:
+    """One publisher's QoS as rosbag2 Jazzy writes it, every field present
+    (durations as ``{sec, nsec}``; None: infinite)."""
+    return {"history": history, "depth": int(depth), "reliability": reliability,
+            "durability": durability, "deadline": dict(deadline or INFINITE),
+            "lifespan": dict(lifespan or INFINITE), "liveliness": liveliness,
+            "liveliness_lease_duration": dict(liveliness_lease_duration or INFINITE),
+            "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions)}
+
+
+def qos_yaml(*profiles: dict) -> str:
+    """``offered_qos_profiles`` text for the given profiles (default: one default profile)."""
     import yaml
-    prof = [{"history": history, "depth": int(depth), "reliability": reliability,
-             "durability": durability, "deadline": dict(INFINITE), "lifespan": dict(INFINITE),
-             "liveliness": "automatic", "liveliness_lease_duration": dict(INFINITE),
-             "avoid_ros_namespace_conventions": False}]
-    return yaml.safe_dump(prof, sort_keys=False).strip()
+    return yaml.safe_dump(list(profiles) or [qos_profile()], sort_keys=False).strip()
 
 
 @dataclass

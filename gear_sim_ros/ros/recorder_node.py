@@ -24,7 +24,7 @@ from sensor_msgs.msg import PointCloud2
 
 from ..errors import GearSimError
 from ..parameters import RECORDER, default_of
-from ..recording.writer import INFINITE, McapWriter
+from ..recording.writer import McapWriter, qos_profile, qos_yaml
 from .messages import message_class, status
 from .runner import node_main
 from .simulator_node import LATCHED_QOS, STREAM_QOS, descriptor
@@ -45,26 +45,26 @@ TYPE_NAMES = {PointCloud2: "sensor_msgs/msg/PointCloud2",
               ParameterEvent: "rcl_interfaces/msg/ParameterEvent"}
 
 
-def _duration(d) -> dict:
+def _duration(d) -> dict | None:
+    """An rclpy Duration as ``{sec, nsec}``; None for 0 or the maximum (infinite)."""
     ns = int(d.nanoseconds)
     if ns <= 0 or ns >= (1 << 63) - 1:
-        return dict(INFINITE)
+        return None
     return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
 
 
-def qos_dicts(profiles) -> list[dict]:
-    """rclpy QoS profiles as rosbag2 Jazzy writes them in offered_qos_profiles."""
+def offered_qos(profiles) -> str:
+    """rclpy QoS profiles as the ``offered_qos_profiles`` text rosbag2 writes."""
     def name(e, default):
         n = e.name.lower()
         return default if n in ("system_default", "unknown") else n
-    return [{"history": name(q.history, "keep_last"), "depth": int(q.depth),
-             "reliability": name(q.reliability, "reliable"),
-             "durability": name(q.durability, "volatile"),
-             "deadline": _duration(q.deadline), "lifespan": _duration(q.lifespan),
-             "liveliness": name(q.liveliness, "automatic"),
-             "liveliness_lease_duration": _duration(q.liveliness_lease_duration),
-             "avoid_ros_namespace_conventions": bool(q.avoid_ros_namespace_conventions)}
-            for q in profiles]
+    return qos_yaml(*(qos_profile(
+        history=name(q.history, "keep_last"), depth=q.depth,
+        reliability=name(q.reliability, "reliable"), durability=name(q.durability, "volatile"),
+        deadline=_duration(q.deadline), lifespan=_duration(q.lifespan),
+        liveliness=name(q.liveliness, "automatic"),
+        liveliness_lease_duration=_duration(q.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=q.avoid_ros_namespace_conventions) for q in profiles))
 
 
 class RecorderNode(Node):
@@ -122,11 +122,8 @@ class RecorderNode(Node):
         sub = self.subs[topic]
         name = sub.topic_name
         if name not in self.writer.channels:
-            pubs = self.get_publishers_info_by_topic(name)
-            import yaml
-            qos = yaml.safe_dump(qos_dicts([p.qos_profile for p in pubs]) or
-                                 qos_dicts([sub.qos_profile]), sort_keys=False).strip()
-            self.writer.add_channel(name, type_name, qos)
+            profiles = [p.qos_profile for p in self.get_publishers_info_by_topic(name)]
+            self.writer.add_channel(name, type_name, offered_qos(profiles or [sub.qos_profile]))
         recv = info.get("received_timestamp") or time.time_ns()
         src = info.get("source_timestamp") or recv
         try:
