@@ -87,6 +87,14 @@ class WindowedMonitor:
         self._synchronous = True
         return n
 
+    def set_condition(self, row: dict):
+        """Take the speed and sample rate from a condition-topic row (the columns
+        of :func:`gear_sim_ros.table.read_columns`); the rate only if the stream
+        has not given one yet."""
+        self.speed_hz = float(row["speed_rpm"][0]) / 60.0
+        if self.gaps.sample_rate is None:
+            self.gaps.sample_rate = float(row["sample_rate_hz"][0])
+
     def reset(self):
         """Forget the buffered samples (after a gap): the next window starts afresh."""
         self._buf = None

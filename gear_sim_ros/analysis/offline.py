@@ -33,24 +33,29 @@ from .spectrum import welch_amplitude_spectrum
 TREND_INDICATORS = ("ser_1", "si_1", "fm4", "na4", "kurtosis", "rms")
 
 
-def find_topic(available, suffix: str, path) -> str | None:
+def find_topic(available, suffix: str) -> str | None:
     hits = [t for t in available if t.rstrip("/").endswith(suffix)]
     return hits[0] if hits else None
 
 
 def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float = 1.0,
-                      hop_s: float = 0.5, teeth=(58, 47), progress=None) -> dict:
+                      hop_s: float = 0.5, teeth=None, progress=None) -> dict:
+    """``teeth`` (pinion, gear): default the shipped parameters file's, as the node's."""
     say = progress or (lambda m: None)
+    if teeth is None:
+        from ..config import read_parameters
+        geo = read_parameters(None)[0]["geometry"]
+        teeth = (int(geo["teeth_pinion"]), int(geo["teeth_gear"]))
     if channel not in ACC_CHANNELS:
         raise RecordingError(f"channel = {channel!r} is not allowed: one of "
                              + ", ".join(ACC_CHANNELS))
     available = topics(path)
-    vib = find_topic(available, "gearbox/vibration", path)
+    vib = find_topic(available, "gearbox/vibration")
     if vib is None:
         raise RecordingError(f"{path}: none of the expected topics (.../gearbox/vibration) is "
                              "in the recording; it has " + (", ".join(sorted(available))
                                                              or "no topics"))
-    cond_topic = find_topic(available, "gearbox/condition", path)
+    cond_topic = find_topic(available, "gearbox/condition")
     wanted = [vib] + ([cond_topic] if cond_topic else [])
     monitor = WindowedMonitor(GearSpec(*teeth), None, window_s, hop_s)
     results, gaps, conditions = [], [], []
@@ -60,9 +65,7 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
         if topic == cond_topic:
             c = read_columns(msg)
             conditions.append({k: float(v[0]) for k, v in c.items()})
-            if monitor.sample_rate is None:
-                monitor.gaps.sample_rate = float(c["sample_rate_hz"][0])
-            monitor.speed_hz = float(c["speed_rpm"][0]) / 60.0
+            monitor.set_condition(c)
             continue
         cols = read_columns(msg)
         stamp = stamp_to_ns(msg.header.stamp)

@@ -121,14 +121,9 @@ class DiagnosticsNode(Node):
 
     # --- data --------------------------------------------------------------------
     def _on_condition(self, msg):
-        row = read_columns(msg)
-        self.pinion_hz = float(row["speed_rpm"][0]) / 60.0
-        self.monitor.speed_hz = self.pinion_hz
-        fs = float(row["sample_rate_hz"][0])
-        if self.sample_rate != fs:
-            self.sample_rate = fs
-            if self.monitor.gaps.sample_rate is None:
-                self.monitor.gaps.sample_rate = fs
+        self.monitor.set_condition(read_columns(msg))
+        self.pinion_hz = self.monitor.speed_hz
+        self.sample_rate = self.monitor.sample_rate
 
     def _on_block(self, msg):
         self.last_data = time.monotonic()
