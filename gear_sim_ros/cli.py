@@ -46,7 +46,8 @@ def _analyze_parser(p: argparse.ArgumentParser):
     p.add_argument("--channel", default="pinion_y", help="channel of the spectrum, spectrogram "
                    "and trend plots (default: %(default)s; the CSV holds all)")
     p.add_argument("--window", type=float, default=1.0, metavar="S",
-                   help="window length, s (default: %(default)s)")
+                   help="window length, s; 0: automatic, whole turns of both shafts "
+                        "(default: %(default)s)")
     p.add_argument("--hop", type=float, default=0.5, metavar="S",
                    help="time between windows, s (default: %(default)s)")
 
@@ -148,6 +149,14 @@ def _guard(fn, args) -> int:
         return 130
 
 
+def split_ros_args(args: list) -> tuple[list, list]:
+    """``(own, ros)``: the arguments before ``--ros-args``, and it with what follows."""
+    if "--ros-args" in args:
+        i = args.index("--ros-args")
+        return args[:i], args[i:]
+    return list(args), []
+
+
 #: subcommands that are ROS nodes: gear-sim NAME [--ros-args ...]
 NODE_COMMANDS = {
     "simulator": ("the simulator node: real-time virtual accelerometers",
@@ -244,10 +253,8 @@ def _single(name: str):
         parser = argparse.ArgumentParser(prog=name, description=help_)
         build(parser)
         # ROS passes --ros-args ... to every executable; they mean nothing here
-        argv = list(sys.argv[1:] if argv is None else argv)
-        if "--ros-args" in argv:
-            argv = argv[:argv.index("--ros-args")]
-        return _guard(run, parser.parse_args(argv))
+        own, _ros = split_ros_args(list(sys.argv[1:] if argv is None else argv))
+        return _guard(run, parser.parse_args(own))
     return entry
 
 

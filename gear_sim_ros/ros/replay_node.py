@@ -132,9 +132,9 @@ def parse_args(argv):
 
 
 def main(argv=None):
+    from ..cli import split_ros_args
     argv = list(sys.argv if argv is None else argv)
-    ros = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
-    own = argv[1:len(argv) - len(ros)]
+    own, ros = split_ros_args(argv[1:])
     args = parse_args(own)
     return run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics)],
                [argv[0]] + ros, prog="replay")

@@ -58,9 +58,9 @@ def node_main(name: str, node_factories, argv=None) -> int:
     """``main()`` of a ROS executable: ``--help`` (before ``--ros-args``) prints
     the node's parameters; otherwise the nodes run until Ctrl-C or SIGTERM."""
     argv = list(argv if argv is not None else sys.argv)
-    own = argv[1:argv.index("--ros-args")] if "--ros-args" in argv else argv[1:]
+    from ..cli import node_help, split_ros_args
+    own, _ros = split_ros_args(argv[1:])
     if any(a in ("-h", "--help") for a in own):
-        from ..cli import node_help
         print(node_help(name))
         return 0
     return run(node_factories, argv, prog=name)
