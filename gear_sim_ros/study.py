@@ -98,7 +98,7 @@ def run_study(out_dir, cfg: SimConfig | None = None, channel: str = "pinion_y",
     ch = ACC_COLUMNS.index(channel)
     summary = _tables(out, cfg, results, channel)
     say("writing figures")
-    _figures(out, cfg, results, ch, channel)
+    _figures(out, cfg, results, ch, channel, summary["operating_point"]["coulomb_mu_used"])
     summary["files"] = sorted(p.name for p in out.iterdir())
     return summary
 
@@ -186,7 +186,7 @@ def conclusions(results, ch: int) -> dict:
 
 # --- figures ------------------------------------------------------------------------------
 
-def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str):
+def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str, coul: float):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -215,7 +215,6 @@ def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str):
     x = np.linspace(0, g.path_length, 801)[1:-1]
     kin = path_kinematics(g, x, cond.speed)
     mu = mu_along_path(g, cond.lubricant, kin, fn0 / g.mean_contact_length)
-    coul = GearboxSimulator(p, cond.with_(friction_model="coulomb")).table.coulomb_mu
     fig, ax = plt.subplots(figsize=(7, 3.8))
     ax.plot(x * 1e3, np.zeros_like(x), color=colors["none"], label="friction-free")
     ax.plot(x * 1e3, np.full_like(x, coul), color=colors["coulomb"],

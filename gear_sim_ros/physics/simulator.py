@@ -178,8 +178,6 @@ class GearboxSimulator:
                   self._P, self._karr, self._taps, self._hist, acc, truth)
         truth[:, 2] += c.speed
         truth[:, 3] += c.speed * p.geometry.ratio
-        # the static part of the transmission error is part of the truth: the
-        # kernel's column is the deviation rb1 th_p - rb2 th_g, already absolute
         if c.sensor_noise > 0:
             acc += self._rng.standard_normal((n, 6)) * c.sensor_noise
         block = SimBlock(self._index, p.sample_rate, acc, truth, c)
