@@ -32,7 +32,7 @@ from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
 from ..parameters import DIAGNOSTICS, default_of
 from ..table import read_columns, stamp_to_ns
-from .messages import status, table_msg
+from .messages import diagnostic_array, status, table_msg
 from .runner import node_main
 from .simulator_node import LATCHED_QOS, STREAM_QOS, descriptor
 
@@ -185,9 +185,7 @@ class DiagnosticsNode(Node):
             values = {"t_start_s": r.t_start, "t_end_s": r.t_end, "pinion_hz": r.pinion_hz}
             values.update({k: float(arr[c]) for k, arr in v.items()})
             statuses.append(status(f"{name}: {ch}", hw, level, msg, values))
-        arr = DiagnosticArray(status=statuses)
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(arr)
+        self.pub_diag.publish(diagnostic_array(self, statuses))
 
     def _stream_status(self):
         name = self.get_name()
@@ -206,9 +204,8 @@ class DiagnosticsNode(Node):
                                    f"{self.missing_samples} samples missing")
         else:
             level, text = "OK", "receiving a contiguous stream"
-        arr = DiagnosticArray(status=[status(f"{name}: stream", hw, level, text, values)])
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(arr)
+        self.pub_diag.publish(diagnostic_array(
+            self, [status(f"{name}: stream", hw, level, text, values)]))
 
 
 def main(argv=None):

@@ -6,7 +6,7 @@ import array
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from sensor_msgs.msg import PointCloud2, PointField
 
 from ..physics.friction import FRICTION_MODELS
@@ -84,6 +84,13 @@ def status(name: str, hardware_id: str, level: str, message: str, values: dict) 
     st.hardware_id = hardware_id
     st.values = [KeyValue(key=k, value=_fmt(v)) for k, v in values.items()]
     return st
+
+
+def diagnostic_array(node, statuses) -> DiagnosticArray:
+    """A DiagnosticArray of ``statuses`` stamped with the node's clock."""
+    arr = DiagnosticArray(status=list(statuses))
+    arr.header.stamp = node.get_clock().now().to_msg()
+    return arr
 
 
 def _fmt(v) -> str:

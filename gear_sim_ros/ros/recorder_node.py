@@ -25,7 +25,7 @@ from sensor_msgs.msg import PointCloud2
 from ..errors import GearSimError
 from ..parameters import RECORDER, default_of
 from ..recording.writer import McapWriter, qos_profile, qos_yaml
-from .messages import message_class, status
+from .messages import diagnostic_array, message_class, status
 from .runner import node_main
 from .simulator_node import LATCHED_QOS, STREAM_QOS, descriptor
 
@@ -139,9 +139,7 @@ class RecorderNode(Node):
         pend = f"; waiting for {', '.join(self._pending)}" if self._pending else ""
         st = status(f"{self.get_name()}: recording", "gearbox", "OK",
                     f"{self.writer.total} messages in {self.output}{pend}", values)
-        msg = DiagnosticArray(status=[st])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(msg)
+        self.pub_diag.publish(diagnostic_array(self, [st]))
 
     def close(self):
         """Finish the file; called on shutdown (Ctrl-C, SIGTERM) and on errors."""

@@ -42,7 +42,7 @@ from ..physics.simulator import ACC_COLUMNS, GearboxSimulator
 from ..scenario import Scenario
 from ..stream import VibrationStream
 from ..table import stamp_ns
-from .messages import condition_columns, status, table_msg, time_msg
+from .messages import condition_columns, diagnostic_array, status, table_msg, time_msg
 from .runner import node_main
 
 TRUTH = ("pinion_speed", "gear_speed", "mesh_force", "transmission_error", "mesh_stiffness",
@@ -278,9 +278,7 @@ class SimulatorNode(Node):
             f"{c['friction_model']} friction, tooth {c['broken_tooth']} severity "
             f"{c['severity']:g}, {c['speed_rpm']:g} rpm, {c['load_torque_nm']:g} N m",
             {k: v for k, v in c.items()})
-        msg = DiagnosticArray(status=[stream, cond])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.pub_diag.publish(msg)
+        self.pub_diag.publish(diagnostic_array(self, [stream, cond]))
 
 
 def main(argv=None):
