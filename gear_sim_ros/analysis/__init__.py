@@ -1,0 +1,8 @@
+"""Signal processing of the vibration stream (no rclpy).
+
+* :mod:`.spectrum`    amplitude-correct windowed spectra, interpolated peaks;
+* :mod:`.indicators`  mesh lines, sidebands, SER, TSA metrics (FM0, FM4, NA4...);
+* :mod:`.monitor`     :class:`WindowedMonitor`, the windowed engine of the
+  diagnostics node and of the offline analysis;
+* :mod:`.offline`     ``gear-sim analyze``: a recording into CSV and plots.
+"""
