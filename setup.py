@@ -18,11 +18,11 @@ package_name = "gear_sim_ros"
 
 # ROS executable name -> gear-sim subcommand
 ROS_EXECUTABLES = {
-    "simulator": "gear_sim_ros.ros.simulator_node:main",
-    "diagnostics": "gear_sim_ros.ros.diagnostics_node:main",
-    "pipeline": "gear_sim_ros.ros.pipeline:main",
-    "recorder": "gear_sim_ros.ros.recorder_node:main",
-    "replay": "gear_sim_ros.ros.replay_node:main",
+    "simulator": "gear_sim_ros.ros.entry:simulator",
+    "diagnostics": "gear_sim_ros.ros.entry:diagnostics",
+    "pipeline": "gear_sim_ros.ros.entry:pipeline",
+    "recorder": "gear_sim_ros.ros.entry:recorder",
+    "replay": "gear_sim_ros.ros.entry:replay",
     "analyze": "gear_sim_ros.cli:analyze_main",
     "recover": "gear_sim_ros.cli:recover_main",
     "study": "gear_sim_ros.cli:study_main",

@@ -56,8 +56,8 @@ _CONDITION = (
               *_R["sensor_noise"]),
 )
 STREAM = (
-    ParamSpec("real_time_factor", float, "simulated seconds per wall second (1 = real time)",
-              0.01, 100.0, default=1.0),
+    ParamSpec("real_time_factor", float, "simulated seconds per wall second (1 = real time; "
+              "0 = as fast as the slowest consumer allows)", 0.0, 100.0, default=1.0),
     ParamSpec("block_size", int, "samples per published block", 16, 65536, default=512),
     ParamSpec("publish_ground_truth", bool, "publish the ground-truth table topic",
               default=True),
@@ -150,7 +150,8 @@ RECORDER = (
               read_only=True, default=""),
     ParamSpec("topics", list, "topics to record", read_only=True,
               default=["gearbox/vibration", "gearbox/ground_truth", "gearbox/condition",
-                       "gearbox/indicators", "/diagnostics", "/clock", "/parameter_events"]),
+                       "gearbox/stream_end", "gearbox/indicators", "/diagnostics", "/clock",
+                       "/parameter_events"]),
     ParamSpec("overwrite", bool, "replace an existing file", read_only=True, default=False),
     ParamSpec("split_size_mb", float, "start a new file after this many MB (0: never)",
               0.0, 1e6, read_only=True, default=0.0),

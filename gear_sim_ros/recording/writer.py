@@ -94,11 +94,20 @@ class McapWriter:
             self._check_free(self.path)
 
     def _check_free(self, p: Path):
+        if p.is_dir():
+            raise RecordingError(f"{p}: a folder; the output must be a .mcap file")
         if p.exists() and not self.overwrite:
             raise RecordingError(f"{p}: the file exists; choose another name or allow "
                                  "overwriting (recorder: -p overwrite:=true)")
-        if not p.parent.exists():
-            raise RecordingError(f"{p}: the folder {p.parent} does not exist")
+        if not p.parent.is_dir():
+            what = "is not a folder" if p.parent.exists() else "does not exist"
+            raise RecordingError(f"{p}: the folder {p.parent} {what}")
+
+    def open(self) -> None:
+        """Create the (first) file now, so that an unwritable output is an error
+        before anything runs rather than at the first message."""
+        if self._writer is None:
+            self._open(time.time_ns())
 
     def _next_path(self) -> Path:
         if not self.split:
@@ -112,14 +121,20 @@ class McapWriter:
             self._stream = open(p, "wb")
         except OSError as e:
             raise RecordingError(f"{p}: cannot open for writing ({e.strerror})") from None
+        try:
+            self._start_file()
+        except OSError as e:
+            raise RecordingError(f"{p}: cannot write ({e.strerror})") from None
+        self.files.append(p)
+        self._file_start_ns = log_time_ns
+
+    def _start_file(self):
         self._writer = Writer(self._stream, chunk_size=self.chunk_size,
                               compression=self.compression)
         self._writer.start(profile="ros2", library="gear_sim_ros")
         self._schema_ids = {}
         for ch in self.channels.values():
             self._register(ch)
-        self.files.append(p)
-        self._file_start_ns = log_time_ns
 
     def _register(self, ch: _Channel):
         sid = self._schema_ids.get(ch.type_name)
@@ -151,16 +166,19 @@ class McapWriter:
             self._close_file()
             self._open(log_time_ns)
         ch = self.channels[topic]
-        self._writer.add_message(channel_id=ch.id, log_time=int(log_time_ns), data=data,
-                                 publish_time=int(publish_time_ns if publish_time_ns is not None
-                                                  else log_time_ns),
-                                 sequence=self._seq[topic])
+        try:
+            self._writer.add_message(channel_id=ch.id, log_time=int(log_time_ns), data=data,
+                                     publish_time=int(publish_time_ns if publish_time_ns
+                                                      is not None else log_time_ns),
+                                     sequence=self._seq[topic])
+            now = time.monotonic()
+            if now - self._last_flush >= self.flush_s:
+                self._stream.flush()
+                self._last_flush = now
+        except OSError as e:        # e.g. the disk is full
+            raise RecordingError(f"{self.files[-1]}: cannot write ({e.strerror})") from None
         self._seq[topic] += 1
         self.counts[topic] += 1
-        now = time.monotonic()
-        if now - self._last_flush >= self.flush_s:
-            self._stream.flush()
-            self._last_flush = now
 
     def _should_split(self, log_time_ns: int) -> bool:
         if self.split_seconds and log_time_ns - self._file_start_ns >= self.split_seconds * 1e9:
@@ -169,9 +187,11 @@ class McapWriter:
 
     def _close_file(self):
         if self._writer is not None:
-            self._writer.finish()
-            self._stream.close()
-            self._writer = None
+            writer, self._writer = self._writer, None
+            try:
+                writer.finish()
+            finally:
+                self._stream.close()
 
     def close(self):
         """Finish the file(s): summary, footer. Safe to call twice."""

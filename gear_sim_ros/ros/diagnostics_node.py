@@ -30,21 +30,26 @@ from ..analysis.indicators import GearSpec, minimum_window
 from ..analysis.monitor import WindowedMonitor
 from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
-from ..parameters import DIAGNOSTICS, default_of
+from ..parameters import DIAGNOSTICS
 from ..table import read_columns, stamp_to_ns
+from .bus import TeePublisher
+from .flow import FlowConsumer
 from .messages import diagnostic_array, status, table_msg
+from .params import declare
+from .qos import EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import node_main
-from .simulator_node import LATCHED_QOS, STREAM_QOS, descriptor
+
 
 class DiagnosticsNode(Node):
-    def __init__(self, name: str = "gear_diagnostics", **kwargs):
+    def __init__(self, name: str = "gear_diagnostics", bus=None, **kwargs):
+        """``bus``: the pipeline's LocalBus; the stream then comes from the
+        simulator in this process directly (lossless), not from DDS."""
         super().__init__(name, **kwargs)
         defaults, _ = read_parameters(None)
         own = {"teeth_pinion": int(defaults["geometry"]["teeth_pinion"]),
                "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
                "speed_rpm": float(defaults["speed_rpm"])}
-        for spec in DIAGNOSTICS:
-            self.declare_parameter(spec.name, default_of(spec, own), descriptor(spec))
+        declare(self, DIAGNOSTICS, own)
 
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         self.gear = GearSpec(int(g("teeth_pinion")), int(g("teeth_gear")))
@@ -58,11 +63,19 @@ class DiagnosticsNode(Node):
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
-        self.create_subscription(PointCloud2, "gearbox/vibration", self._on_block, STREAM_QOS)
-        self.create_subscription(PointCloud2, "gearbox/condition", self._on_condition,
-                                 LATCHED_QOS)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.pub_ind = self.create_publisher(PointCloud2, "gearbox/indicators", 10)
+        vib, cond = (self.resolve_topic_name(t) for t in ("gearbox/vibration",
+                                                          "gearbox/condition"))
+        self.flow = None
+        if bus is not None and bus.serves(self, vib):
+            bus.subscribe(vib, lambda m, _pub: self._on_block(m))
+            bus.subscribe(cond, lambda m, _pub: self._on_condition(m))
+        else:
+            self.create_subscription(PointCloud2, vib, self._on_block, STREAM_QOS)
+            self.create_subscription(PointCloud2, cond, self._on_condition, LATCHED_QOS)
+            # the simulator (or a replay) waits for this node instead of overrunning it
+            self.flow = FlowConsumer(self, vib)
+        self.pub_diag = TeePublisher(self, DiagnosticArray, "/diagnostics", EVENTS_QOS, bus)
+        self.pub_ind = TeePublisher(self, PointCloud2, "gearbox/indicators", EVENTS_QOS, bus)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.last_data = None
         self.gap_count = 0
@@ -126,6 +139,11 @@ class DiagnosticsNode(Node):
         self.sample_rate = self.monitor.sample_rate
 
     def _on_block(self, msg):
+        self._handle_block(msg)
+        if self.flow is not None:
+            self.flow.processed(stamp_to_ns(msg.header.stamp))
+
+    def _handle_block(self, msg):
         self.last_data = time.monotonic()
         self.blocks += 1
         cols = read_columns(msg)

@@ -1,30 +1,35 @@
 """The monitoring pipeline in one process: simulator -> diagnostics (-> recorder).
 
 Each node is also runnable alone (``simulator``, ``diagnostics``...). Here
-they share one executor (single-threaded: see :func:`.simulator_node.run`
-for why not rclpy's MultiThreadedExecutor); Ctrl-C or SIGTERM ends the
-process cleanly (the recorder, when present, finishes its file first).
+they share one executor (single-threaded: see :func:`.runner.run` for why
+not rclpy's MultiThreadedExecutor) and one :class:`~.bus.LocalBus`: every
+message a node publishes is also handed to the others directly, so the
+diagnostics and the recording get every block (lossless by construction);
+a slow consumer slows the stream instead (it falls behind wall time and
+says so). Ctrl-C or SIGTERM ends the process cleanly (the recorder, when
+present, finishes its file first); exit 3 if the recording is incomplete.
 """
 
 from __future__ import annotations
 
 import sys
 
-from rclpy.parameter import Parameter
-
-from .diagnostics_node import DiagnosticsNode
-from .recorder_node import RecorderNode
+from .bus import LocalBus
 from .runner import node_main
-from .simulator_node import SimulatorNode
+
+#: what the nodes of the pipeline publish, handed over in the process
+LOCAL_TOPICS = ("gearbox/vibration", "gearbox/ground_truth", "gearbox/condition",
+                "gearbox/stream_end", "gearbox/indicators", "/diagnostics", "/clock")
 
 
-def node_factories(record: bool = True):
-    # the simulator holds its stream until the in-process consumers are matched,
-    # so neither the diagnostics nor the recording misses the first block
-    consumers = 2 if record else 1
-    sim = lambda: SimulatorNode(parameter_overrides=[  # noqa: E731
-        Parameter("wait_for_subscribers", value=consumers)])
-    return [sim, DiagnosticsNode] + ([RecorderNode] if record else [])
+def node_factories(record: bool = True, bus: LocalBus | None = None):
+    from .diagnostics_node import DiagnosticsNode
+    from .recorder_node import RecorderNode
+    from .simulator_node import SimulatorNode
+    bus = bus or LocalBus(LOCAL_TOPICS)
+    # the recorder first: its output is checked (and created) before anything runs
+    return ([lambda: RecorderNode(bus=bus)] if record else []) + [
+        lambda: SimulatorNode(bus=bus), lambda: DiagnosticsNode(bus=bus)]
 
 
 def main(argv=None):

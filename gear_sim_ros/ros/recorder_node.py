@@ -18,31 +18,91 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
 
 from ..errors import GearSimError
-from ..parameters import RECORDER, default_of
+from ..parameters import RECORDER
 from ..recording.writer import McapWriter, qos_profile, qos_yaml
+from ..table import GapDetector, read_columns, stamp_to_ns
+from .bus import TeePublisher
+from .flow import FlowConsumer
 from .messages import diagnostic_array, message_class, status
+from .params import declare
+from .qos import CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import node_main
-from .simulator_node import LATCHED_QOS, STREAM_QOS, descriptor
 
 #: message class and subscription QoS of the topics the recorder knows
 KNOWN = {
     "gearbox/vibration": (PointCloud2, STREAM_QOS),
     "gearbox/ground_truth": (PointCloud2, STREAM_QOS),
     "gearbox/condition": (PointCloud2, LATCHED_QOS),
-    "gearbox/indicators": (PointCloud2, QoSProfile(depth=100)),
-    "/diagnostics": (DiagnosticArray, QoSProfile(depth=100)),
-    "/clock": (ClockMsg, QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)),
+    "gearbox/stream_end": (PointCloud2, LATCHED_QOS),
+    "gearbox/indicators": (PointCloud2, EVENTS_QOS),
+    "/diagnostics": (DiagnosticArray, EVENTS_QOS),
+    "/clock": (ClockMsg, QoSProfile(depth=100, reliability=CLOCK_QOS.reliability)),
     "/parameter_events": (ParameterEvent, QoSProfile(depth=1000)),
 }
 TYPE_NAMES = {PointCloud2: "sensor_msgs/msg/PointCloud2",
               DiagnosticArray: "diagnostic_msgs/msg/DiagnosticArray",
               ClockMsg: "rosgraph_msgs/msg/Clock",
               ParameterEvent: "rcl_interfaces/msg/ParameterEvent"}
+#: exit code of a recorder (or pipeline) whose recording is incomplete
+INCOMPLETE = 3
+
+
+class StreamAccount:
+    """What arrived of the vibration stream: blocks, gaps, missing samples, and
+    whether the announced end was reached (no rclpy in here)."""
+
+    def __init__(self):
+        self.gaps = GapDetector()
+        self.missing = 0
+        self.blocks = 0
+        self.first = None           # stamp of the first block, ns
+        self.end_ns = None          # end (exclusive) of the last block, ns
+        self.announced_end_ns = None
+
+    def condition(self, cols):
+        if self.gaps.sample_rate is None and "sample_rate_hz" in cols:
+            self.gaps.sample_rate = float(cols["sample_rate_hz"][0])
+
+    def block(self, stamp: int, width: int):
+        self.blocks += 1
+        if self.first is None:
+            self.first = stamp
+        m = self.gaps.check(stamp, width)
+        if m > 0:
+            self.missing += m
+        if self.gaps.sample_rate:
+            self.end_ns = stamp + int(round(width * 1e9 / self.gaps.sample_rate))
+
+    def end(self, cols):
+        fs = float(cols["sample_rate_hz"][0])
+        if self.gaps.sample_rate is None:
+            self.gaps.sample_rate = fs
+        self.announced_end_ns = int(round(float(cols["end_sample_index"][0]) * 1e9 / fs))
+
+    @property
+    def lost_tail(self) -> int:
+        """Samples announced but not received after the last block."""
+        if self.announced_end_ns is None or self.end_ns is None or not self.gaps.sample_rate:
+            return 0
+        return max(0, int(round((self.announced_end_ns - self.end_ns) * self.gaps.sample_rate
+                                / 1e9)))
+
+    @property
+    def complete(self) -> bool:
+        return self.gaps.gaps == 0 and self.lost_tail == 0
+
+    def describe(self) -> str:
+        text = (f"{self.blocks} blocks, {self.gaps.gaps} gap(s) ({self.missing} samples "
+                "missing)")
+        if self.lost_tail:
+            text += f", {self.lost_tail} samples of the announced end missing"
+        return text
 
 
 def _duration(d) -> dict | None:
@@ -68,34 +128,52 @@ def offered_qos(profiles) -> str:
 
 
 class RecorderNode(Node):
-    def __init__(self, name: str = "gear_recorder", **kwargs):
+    """``bus``: the pipeline's LocalBus; the topics published in this process are
+    then recorded from it directly (lossless), the others from DDS."""
+
+    def __init__(self, name: str = "gear_recorder", bus=None, **kwargs):
         super().__init__(name, **kwargs)
-        for spec in RECORDER:
-            self.declare_parameter(spec.name, default_of(spec, {}), descriptor(spec))
+        declare(self, RECORDER, {})
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         output = g("output") or datetime.now().strftime("gear_sim_%Y%m%d_%H%M%S.mcap")
+        # the file is created now: an unwritable output stops everything before it runs
         self.writer = McapWriter(output, overwrite=bool(g("overwrite")),
                                  compression=g("compression"),
                                  split_bytes=int(g("split_size_mb") * 1e6),
                                  split_seconds=float(g("split_duration_s")))
+        self.writer.open()
         self.output = output
+        self.bus = bus
         self.subs = {}
         self._pending = []
+        self.account = StreamAccount()
+        self._vib = self.resolve_topic_name("gearbox/vibration")
+        self._cond = self.resolve_topic_name("gearbox/condition")
+        self._end = self.resolve_topic_name("gearbox/stream_end")
+        self.failed = None
+        self._closed = False
+        self.flow = None
+        self.pub_diag = TeePublisher(self, DiagnosticArray, "/diagnostics", EVENTS_QOS, bus)
         for topic in g("topics"):
             self._subscribe(topic)
+        if self._vib in self.subs and self.subs[self._vib] == "dds":
+            # a simulator (or replay) in another process waits for this recorder
+            self.flow = FlowConsumer(self, self._vib)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self._pending:
             self.create_timer(1.0, self._retry, clock=self.steady)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_timer(1.0, self._status, clock=self.steady)
-        self._closed = False
         self.get_logger().info(f"recording {len(self.subs)} topic(s) to {output}")
 
     def _subscribe(self, topic: str):
+        resolved = self.resolve_topic_name(topic)
+        if self.bus is not None and self.bus.serves(self, resolved):
+            self.bus.subscribe(resolved, lambda msg, pub, t=resolved: self._on_local(t, msg, pub))
+            self.subs[resolved] = "local"
+            return
         known = KNOWN.get(topic)
         if known is None:
             # an unknown topic: find its type in the graph (retried every second)
-            resolved = self.resolve_topic_name(topic)
             types = dict(self.get_topic_names_and_types()).get(resolved)
             if not types:
                 if topic not in self._pending:
@@ -105,10 +183,11 @@ class RecorderNode(Node):
         else:
             cls, qos = known
         type_name = TYPE_NAMES.get(cls) or _type_name(cls)
-        sub = self.create_subscription(
-            cls, topic, lambda data, info, t=topic, n=type_name: self._on_msg(t, n, data, info),
+        self.create_subscription(
+            cls, resolved,
+            lambda data, info, t=resolved, n=type_name, q=qos: self._on_msg(t, n, data, info, q),
             qos, raw=True)
-        self.subs[topic] = sub
+        self.subs[resolved] = "dds"
         if topic in self._pending:
             self._pending.remove(topic)
 
@@ -116,38 +195,75 @@ class RecorderNode(Node):
         for t in list(self._pending):
             self._subscribe(t)
 
-    def _on_msg(self, topic, type_name, data, info):
+    def _on_local(self, topic, msg, pub):
         if self._closed:
             return
-        sub = self.subs[topic]
-        name = sub.topic_name
-        if name not in self.writer.channels:
-            profiles = [p.qos_profile for p in self.get_publishers_info_by_topic(name)]
-            self.writer.add_channel(name, type_name, offered_qos(profiles or [sub.qos_profile]))
+        if topic not in self.writer.channels:
+            self.writer.add_channel(topic, TYPE_NAMES.get(type(msg)) or _type_name(type(msg)),
+                                    offered_qos([pub.qos_profile]))
+        now = time.time_ns()
+        self._account(topic, msg)
+        self._write(topic, serialize_message(msg), now, now)
+
+    def _on_msg(self, topic, type_name, data, info, qos):
+        if self._closed:
+            return
+        if topic not in self.writer.channels:
+            profiles = [p.qos_profile for p in self.get_publishers_info_by_topic(topic)]
+            self.writer.add_channel(topic, type_name, offered_qos(profiles or [qos]))
         recv = info.get("received_timestamp") or time.time_ns()
         src = info.get("source_timestamp") or recv
+        if topic in (self._vib, self._cond, self._end):
+            self._account(topic, deserialize_message(data, PointCloud2))
+        self._write(topic, data, recv, src)
+        if topic == self._vib and self.flow is not None:
+            self.flow.processed(self._last_vib_stamp)
+
+    def _account(self, topic, msg):
+        if topic == self._vib:
+            self._last_vib_stamp = stamp_to_ns(msg.header.stamp)
+            self.account.block(self._last_vib_stamp, msg.width)
+        elif topic == self._cond:
+            self.account.condition(read_columns(msg))
+        elif topic == self._end:
+            self.account.end(read_columns(msg))
+
+    def _write(self, topic, data, recv, src):
         try:
-            self.writer.write(name, data, recv, src)
+            self.writer.write(topic, data, recv, src)
         except GearSimError as e:
+            self.failed = str(e)
             self.get_logger().error(f"recording stopped: {e}")
             self.close()
+            self.context.try_shutdown()
 
     def _status(self):
         values = {"file": ", ".join(str(p) for p in self.writer.files) or self.output,
-                  "messages": self.writer.total}
+                  "messages": self.writer.total, "blocks": self.account.blocks,
+                  "gaps": self.account.gaps.gaps, "missing_samples": self.account.missing}
         values.update({f"count {t}": n for t, n in self.writer.counts.items()})
         pend = f"; waiting for {', '.join(self._pending)}" if self._pending else ""
-        st = status(f"{self.get_name()}: recording", "gearbox", "OK",
-                    f"{self.writer.total} messages in {self.output}{pend}", values)
+        level = "OK" if self.account.complete else "WARN"
+        st = status(f"{self.get_name()}: recording", "gearbox", level,
+                    f"{self.account.describe()}, {self.writer.total} messages in "
+                    f"{self.output}{pend}", values)
         self.pub_diag.publish(diagnostic_array(self, [st]))
 
-    def close(self):
-        """Finish the file; called on shutdown (Ctrl-C, SIGTERM) and on errors."""
+    def close(self) -> int:
+        """Finish the file; called on shutdown (Ctrl-C, SIGTERM) and on errors.
+        Returns the exit code: 0, INCOMPLETE (3) when a block between the first
+        and the last (or the announced end) is missing, 2 when writing failed."""
         if not self._closed:
             self._closed = True
             self.writer.close()
-            print(f"recorder: {self.writer.total} messages written to "
-                  + ", ".join(str(p) for p in self.writer.files), file=sys.stderr)
+            a = self.account
+            verdict = "complete" if a.complete else "INCOMPLETE"
+            print(f"recorder: {a.describe()}: recording {verdict}; {self.writer.total} "
+                  "messages written to " + ", ".join(str(p) for p in self.writer.files),
+                  file=sys.stderr)
+        if self.failed:
+            return 2
+        return 0 if self.account.complete else INCOMPLETE
 
 
 def _type_name(cls) -> str:

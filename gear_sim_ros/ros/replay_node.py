@@ -24,7 +24,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from ..recording.errors import RecordingError
 from ..recording.reader import topics as recording_topics
 from .messages import message_class
-from .runner import run
+from .runner import exit_now, run
 
 
 def qos_from_metadata(text: str) -> QoSProfile:
@@ -132,12 +132,14 @@ def parse_args(argv):
 
 
 def main(argv=None):
-    from ..cli import split_ros_args
+    from rclpy.utilities import remove_ros_args
     argv = list(sys.argv if argv is None else argv)
-    own, ros = split_ros_args(argv[1:])
-    args = parse_args(own)
-    return run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics)],
-               [argv[0]] + ros, prog="replay")
+    args = parse_args(remove_ros_args(argv)[1:])
+    # rclpy.init reads only the --ros-args part of argv
+    code = run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics)],
+               argv, prog="replay")
+    exit_now(code)
+    return code
 
 
 if __name__ == "__main__":

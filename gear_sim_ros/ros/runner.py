@@ -2,17 +2,26 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import rclpy
 
+from .. import stopping
 from ..errors import GearSimError
+
+
+def _one_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return text[0] if text else type(e).__name__
 
 
 def run(node_factories, argv=None, prog="gear_sim_ros"):
     """Init rclpy, build the nodes, spin them, and shut down cleanly on Ctrl-C or
     SIGTERM (each node's ``close()`` runs first, so a recorder finishes its
-    file). Returns an exit code.
+    file). Returns an exit code: 0, 2 for bad input (one line on stderr), or
+    the largest code a node's ``close()`` returns (the recorder's 3 for an
+    incomplete recording).
 
     One single-threaded executor serves all nodes: rclpy's
     MultiThreadedExecutor busy-spins while a timer callback runs (rclpy issue
@@ -20,47 +29,89 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
     callbacks hold the GIL anyway, so threads would not run them in parallel.
     """
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-    rclpy.init(args=argv)
+    stopping.install()          # idempotent; the entry points install it earlier
+    if stopping.requested():    # Ctrl-C during the imports: nothing started, nothing to do
+        return 0
+    try:
+        rclpy.init(args=argv)
+    except Exception as e:      # e.g. a missing or malformed --params-file: rcl's message
+        print(f"{prog}: error: {_rcl_reason(e)}", file=sys.stderr)
+        return 2
     nodes = []
     code = 0
     executor = SingleThreadedExecutor()
     try:
         for make in node_factories:
+            if stopping.requested():
+                break
             nodes.append(make())
             executor.add_node(nodes[-1])
-        executor.spin()
+        if not stopping.requested():
+            executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except GearSimError as e:
         print(f"{prog}: error: {e}", file=sys.stderr)
         code = 2
-    except (rclpy.exceptions.InvalidParameterValueException,
-            rclpy.exceptions.ParameterException) as e:
-        print(f"{prog}: error: {e}", file=sys.stderr)
+    except rclpy.exceptions.ParameterException as e:
+        print(f"{prog}: error: {_one_line(e)}", file=sys.stderr)
         code = 2
     except Exception:
-        # Ctrl-C / SIGTERM shut the context down while a callback was publishing:
-        # its "context is invalid" error is part of the shutdown, not a failure
-        if rclpy.ok():
+        # a signal shut the context down while a node was being built or a
+        # callback was publishing: its "context is invalid" error is part of the
+        # stop, not a failure
+        if rclpy.ok() and not stopping.requested():
             raise
     finally:
-        executor.shutdown(timeout_sec=1.0)
+        try:
+            executor.shutdown(timeout_sec=1.0)
+        except Exception:
+            pass
         for n in reversed(nodes):
             close = getattr(n, "close", None)
             if close:
-                close()
-            n.destroy_node()
+                c = close()
+                code = max(code, c or 0)
+            try:
+                n.destroy_node()
+            except Exception:
+                pass
         rclpy.try_shutdown()
     return code
 
 
+def _rcl_reason(e: Exception) -> str:
+    """rcl's argument errors are a page of context; keep the sentence that says why."""
+    text = str(e)
+    for line in text.splitlines():
+        if "Couldn't parse params file" in line or "Failed to parse" in line \
+                or "No such file" in line or "Error" in line:
+            return line.strip()
+    return _one_line(e)
+
+
 def node_main(name: str, node_factories, argv=None) -> int:
     """``main()`` of a ROS executable: ``--help`` (before ``--ros-args``) prints
-    the node's parameters; otherwise the nodes run until Ctrl-C or SIGTERM."""
+    the node's parameters; otherwise the nodes run until Ctrl-C or SIGTERM.
+
+    The process ends with ``os._exit`` once every node is closed and the
+    output is flushed: interpreter finalisation after an rclpy shutdown can
+    crash in the DDS layer's destructors (see README, "Stopping"), and by then
+    there is nothing left to do that it could lose.
+    """
     argv = list(argv if argv is not None else sys.argv)
-    from ..cli import node_help, split_ros_args
-    own, _ros = split_ros_args(argv[1:])
+    from rclpy.utilities import remove_ros_args
+    own = remove_ros_args(argv)[1:]
     if any(a in ("-h", "--help") for a in own):
+        from ..cli import node_help
         print(node_help(name))
         return 0
-    return run(node_factories, argv, prog=name)
+    code = run(node_factories, argv, prog=name)
+    exit_now(code)
+    return code
+
+
+def exit_now(code: int) -> None:
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)

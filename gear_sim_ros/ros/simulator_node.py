@@ -26,69 +26,50 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
 
 from ..config import CONDITION_KEYS, NODE, parse_parameters, read_parameters
 from ..errors import GearSimError
-from ..parameters import STREAM, ParamSpec, check_value, condition_specs, default_of, \
-    fixed_specs
+from ..parameters import STREAM, check_value, condition_specs, fixed_specs
 from ..physics.simulator import ACC_COLUMNS, GearboxSimulator
 from ..scenario import Scenario
 from ..stream import VibrationStream
 from ..table import stamp_ns
+from .bus import TeePublisher
+from .flow import FlowProducer
 from .messages import condition_columns, diagnostic_array, status, table_msg, time_msg
+from .params import declare
+from .qos import CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import node_main
 
 TRUTH = ("pinion_speed", "gear_speed", "mesh_force", "transmission_error", "mesh_stiffness",
          "friction_force")
-
-#: QoS of the sample streams: reliable, so a recorder loses nothing
-STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
-#: QoS of the condition topic: latched
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: /clock as rclcpp publishes it
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.BEST_EFFORT)
-
-
-def descriptor(spec: ParamSpec) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
-    if spec.low is not None and spec.type is float:
-        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
-                                                     to_value=float(spec.high), step=0.0)]
-    elif spec.low is not None and spec.type is int:
-        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
-                                        step=1)]
-    if spec.choices:
-        d.additional_constraints = "one of: " + ", ".join(spec.choices)
-    return d
+#: wall time one timer callback may spend producing blocks before it lets the
+#: executor serve the other callbacks (parameter services, diagnostics)
+TICK_BUDGET_S = 0.05
 
 
 class SimulatorNode(Node):
-    """Thin shell: parameters <-> VibrationStream, blocks -> messages."""
+    """Thin shell: parameters <-> VibrationStream, blocks -> messages.
 
-    def __init__(self, name: str = NODE, **kwargs):
+    ``bus``: the pipeline's :class:`~.bus.LocalBus`; every message is then also
+    handed to the consumers in this process, synchronously (lossless).
+    """
+
+    def __init__(self, name: str = NODE, bus=None, **kwargs):
         super().__init__(name, **kwargs)
         defaults, _ = read_parameters(None)
         geometry_teeth = int(defaults["geometry"]["teeth_pinion"])
         self._cond_specs = {s.name: s for s in condition_specs(geometry_teeth)}
         self._stream_specs = {s.name: s for s in STREAM}
         fixed = fixed_specs(defaults)
-        for s in (*self._cond_specs.values(), *self._stream_specs.values()):
-            self.declare_parameter(s.name, default_of(s, defaults), descriptor(s))
-        for s in fixed:
-            group, key = s.name.split(".", 1)
-            self.declare_parameter(s.name, defaults[group][key], descriptor(s))
+        declare(self, (*self._cond_specs.values(), *self._stream_specs.values()), defaults)
+        declare(self, fixed, {}, values={s.name: defaults[s.name.split(".")[0]][
+            s.name.split(".", 1)[1]] for s in fixed})
 
         values = {k: self.get_parameter(k).value for k in CONDITION_KEYS}
         values["seed"] = self.get_parameter("seed").value
@@ -96,9 +77,10 @@ class SimulatorNode(Node):
             group, key = s.name.split(".", 1)
             values.setdefault(group, {})[key] = self.get_parameter(s.name).value
         cfg = parse_parameters(values, "parameters of " + self.get_name())
-        self.sim = GearboxSimulator(cfg.params, cfg.condition, seed=cfg.seed)
         scenario_path = self.get_parameter("scenario_file").value
+        # a bad scenario file is an error before anything is computed
         scenario = Scenario.load(scenario_path, cfg.condition) if scenario_path else None
+        self.sim = GearboxSimulator(cfg.params, cfg.condition, seed=cfg.seed)
         self.stream = VibrationStream(self.sim, scenario)
         self.fs = cfg.params.sample_rate
         self.frame_id = self.get_parameter("frame_id").value
@@ -113,14 +95,19 @@ class SimulatorNode(Node):
         # settle (this also loads the compiled kernel now, not in the first tick)
         settle = float(self.get_parameter("settle_s").value)
         self.sim.advance(int(round(settle * self.fs)))
+        self._first_index = self.sim.sample_index
         self._end_index = (self.sim.sample_index + int(round(self.duration_s * self.fs))
                            if self.duration_s else None)
 
-        self.pub_vib = self.create_publisher(PointCloud2, "gearbox/vibration", STREAM_QOS)
-        self.pub_truth = self.create_publisher(PointCloud2, "gearbox/ground_truth", STREAM_QOS)
-        self.pub_cond = self.create_publisher(PointCloud2, "gearbox/condition", LATCHED_QOS)
-        self.pub_clock = self.create_publisher(ClockMsg, "/clock", CLOCK_QOS)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        pub = lambda cls, topic, qos: TeePublisher(self, cls, topic, qos, bus)  # noqa: E731
+        self.pub_vib = pub(PointCloud2, "gearbox/vibration", STREAM_QOS)
+        self.pub_truth = pub(PointCloud2, "gearbox/ground_truth", STREAM_QOS)
+        self.pub_cond = pub(PointCloud2, "gearbox/condition", LATCHED_QOS)
+        self.pub_end = pub(PointCloud2, "gearbox/stream_end", LATCHED_QOS)
+        self.pub_clock = pub(ClockMsg, "/clock", CLOCK_QOS)
+        self.pub_diag = pub(DiagnosticArray, "/diagnostics", EVENTS_QOS)
+        # consumers in other processes that acknowledge blocks hold the stream back
+        self.flow = FlowProducer(self, "gearbox/vibration")
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
@@ -130,15 +117,19 @@ class SimulatorNode(Node):
         self.blocks = 0
         self.max_lag_s = 0.0
         self._behind_since = None
+        self._held_by = None            # consumer that held the stream at the last tick
         self._cpu0 = (time.process_time(), time.monotonic(), 0)
         self._rtf_achieved = float("nan")
         self._cpu = float("nan")
+        self._t_start = None
+        self._announced = False
         self.timer = self.create_timer(self._period(), self._tick, clock=self.steady)
         self.diag_timer = self.create_timer(1.0, self._diagnostics, clock=self.steady)
         c = self.sim.condition.describe()
         self.get_logger().info(
             f"simulating at {self.fs:g} Hz, {self.block_size} samples per block, "
-            f"real_time_factor {self.rtf:g}; friction {c['friction_model']}, tooth "
+            + (f"real_time_factor {self.rtf:g}" if self.rtf else
+               "as fast as the consumers allow") + f"; friction {c['friction_model']}, tooth "
             f"{c['broken_tooth']} severity {c['severity']:g}, {c['speed_rpm']:g} rpm, "
             f"{c['load_torque_nm']:g} N m" + (f"; scenario {scenario_path}" if scenario else ""))
 
@@ -181,7 +172,9 @@ class SimulatorNode(Node):
 
     # --- streaming -------------------------------------------------------------
     def _period(self) -> float:
-        """Timer period: one block of wall time, at least 2 ms."""
+        """Timer period: one block of wall time, at least 2 ms (1 ms as fast as possible)."""
+        if not self.rtf:
+            return 0.001
         return max(self.block_size / self.fs / self.rtf, 0.002)
 
     def _reanchor(self):
@@ -189,6 +182,8 @@ class SimulatorNode(Node):
         self._anchor_index = self.sim.sample_index
 
     def _due_index(self) -> int:
+        if not self.rtf:
+            return self.sim.sample_index
         return self._anchor_index + int((time.monotonic() - self._anchor_wall) * self.rtf * self.fs)
 
     def _tick(self):
@@ -204,35 +199,85 @@ class SimulatorNode(Node):
             self._waiting_since = None
         if not self._started:           # the stream's time starts with its first block
             self._started = True
+            self._t_start = time.monotonic()
             self._reanchor()
-        if self._end_index is not None and self.sim.sample_index >= self._end_index:
-            self.finished = True
-            self.get_logger().info(f"streamed {self.duration_s:g} s ({self.blocks} blocks); "
-                                   "duration_s reached, shutting down")
-            # let subscribers in this process drain, then end the spin
-            self.create_timer(0.5, lambda: self.context.try_shutdown(), clock=self.steady)
-            return
-        burst = 0
-        while self._due_index() - self.sim.sample_index >= self.block_size and burst < 16:
+        budget_end = time.monotonic() + TICK_BUDGET_S
+        self._held_by = None
+        while True:
+            if self._end_index is not None and self.sim.sample_index >= self._end_index:
+                self._finish()
+                return
+            if self.rtf and self._due_index() - self.sim.sample_index < self.block_size:
+                break
+            if not self.flow.may_send():
+                self._held_by = self.flow.behind()[0]
+                break
             n = self.block_size
             if self._end_index is not None:
-                left = self._end_index - self.sim.sample_index
-                if left <= 0:
-                    break
-                n = min(n, left)
+                n = min(n, self._end_index - self.sim.sample_index)
             self.publish_block(n)
-            burst += 1
+            if time.monotonic() >= budget_end:
+                break
         lag_s = (self._due_index() - self.sim.sample_index) / self.fs
         self.max_lag_s = max(self.max_lag_s, lag_s)
-        if lag_s > max(4 * self.block_size / self.fs, 0.1):
+        if self.rtf and lag_s > max(4 * self.block_size / self.fs, 0.1):
             if self._behind_since is None:
                 self._behind_since = time.monotonic()
             self.get_logger().warning(
-                f"cannot keep up with real_time_factor {self.rtf:g}: the stream is "
-                f"{lag_s:.2f} s of simulated time behind the wall clock",
+                f"{self._why_behind()}: the stream is {lag_s:.2f} s of simulated time behind "
+                f"the wall clock (achieved {self._rtf_achieved:.2f} x real time)",
                 throttle_duration_sec=5.0)
         else:
             self._behind_since = None
+
+    def _why_behind(self) -> str:
+        if self._held_by:
+            return f"held back by consumer {self._held_by}"
+        return f"cannot keep up with real_time_factor {self.rtf:g}"
+
+    def _finish(self):
+        self.finished = True
+        self.announce_end()
+        self.get_logger().info(self.summary() + "; duration_s reached, shutting down")
+        # consumers in other processes get up to 5 s to acknowledge the tail
+        deadline = time.monotonic() + 5.0
+
+        def maybe_stop():
+            if self.flow.behind()[1] == 0 or time.monotonic() > deadline:
+                self.context.try_shutdown()
+        self.create_timer(0.05, maybe_stop, clock=self.steady)
+
+    def announce_end(self):
+        """The stream's end, latched, so a lost tail is seen too: blocks published,
+        first and end (exclusive) sample index."""
+        if self._announced:
+            return
+        self._announced = True
+        row = {"blocks": np.array([self.blocks], np.float64),
+               "first_sample_index": np.array([self._first_index], np.float64),
+               "end_sample_index": np.array([self.sim.sample_index], np.float64),
+               "sample_rate_hz": np.array([self.fs], np.float64)}
+        self.pub_end.publish(table_msg(row, stamp_ns(self.sim.sample_index, self.fs),
+                                       self.frame_id))
+
+    def summary(self) -> str:
+        wall = time.monotonic() - self._t_start if self._t_start else 0.0
+        streamed = (self.sim.sample_index - self._first_index) / self.fs
+        rtf = streamed / wall if wall > 0 else float("nan")
+        held = self.flow.window.held
+        return (f"streamed {self.blocks} blocks ({streamed:.1f} s) in {wall:.1f} s of wall "
+                f"time: {rtf:.2f} x real time" + (f" (target {self.rtf:g})" if self.rtf else "")
+                + (f"; waited for consumers at {held} tick(s)" if held else ""))
+
+    def close(self):
+        """On Ctrl-C / SIGTERM: announce the end (best effort) and say what was streamed."""
+        if not self.finished and self._started:
+            try:
+                self.announce_end()
+            except Exception:
+                pass            # the context is already shut down: local consumers still got it
+            print(f"simulator: {self.summary()}", file=sys.stderr)
+        return 0
 
     def publish_block(self, n: int):
         sb = self.stream.next_block(n)
@@ -245,6 +290,7 @@ class SimulatorNode(Node):
         cols["pinion_angle"] = b.column("pinion_angle").astype(np.float32)
         cols["gear_angle"] = b.column("gear_angle").astype(np.float32)
         self.pub_vib.publish(table_msg(cols, t_ns, self.frame_id))
+        self.flow.sent(t_ns)
         if self.publish_truth:
             truth = {k: b.column(k).astype(np.float32) for k in TRUTH}
             self.pub_truth.publish(table_msg(truth, t_ns, self.frame_id))
@@ -263,12 +309,15 @@ class SimulatorNode(Node):
         lag_s = (self._due_index() - self.sim.sample_index) / self.fs
         behind = self._behind_since is not None
         name = self.get_name()
+        slowest, blocks_behind = self.flow.behind()
         stream = status(
             f"{name}: stream", self.frame_id, "WARN" if behind else "OK",
-            (f"behind real time by {lag_s:.2f} s (cannot keep up with real_time_factor "
-             f"{self.rtf:g})") if behind else
+            (f"behind real time by {lag_s:.2f} s ({self._why_behind()}), achieved "
+             f"{self._rtf_achieved:.2f} x real time") if behind else
             f"streaming at {self._rtf_achieved:.2f} x real time",
             {"real_time_factor": self.rtf, "achieved_real_time_factor": self._rtf_achieved,
+             "flow_consumers": len(self.flow.window.consumers),
+             "slowest_consumer": slowest or "", "slowest_blocks_behind": blocks_behind,
              "lag_s": lag_s, "max_lag_s": self.max_lag_s, "blocks": self.blocks,
              "sim_time_s": self.sim.time, "sample_rate_hz": self.fs,
              "block_size": self.block_size, "process_cpu_fraction": self._cpu})

@@ -1,0 +1,102 @@
+"""Application-level flow control between processes (see :mod:`gear_sim_ros.flow`).
+
+A consumer of a block stream (diagnostics, recorder, or a user's detector
+that opts in) publishes acknowledgements on ``<stream topic>/ack``: a
+one-row table (PointCloud2 convention) whose ``header.stamp`` is the stamp of
+the newest block it has processed, ``header.frame_id`` the consumer's fully
+qualified node name, and column ``blocks`` the number it has processed
+(0: hello, nothing yet). It sends one every ``every`` blocks and a heartbeat
+every second, so a producer started later learns of it within a second.
+
+A producer (simulator, replay) publishes a block only while it is fewer than
+:data:`~.qos.FLOW_WINDOW` blocks ahead of the slowest consumer it has heard
+of. A consumer that leaves the ROS graph (its ack publisher is gone and it
+has been silent for 2 s) is dropped, so a crashed consumer cannot stall the
+stream for good.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from sensor_msgs.msg import PointCloud2
+
+from ..flow import FlowWindow
+from ..table import read_columns, stamp_to_ns
+from .messages import table_msg
+from .qos import FLOW_QOS, FLOW_WINDOW
+
+
+def ack_topic(stream_topic: str) -> str:
+    return stream_topic.rstrip("/") + "/ack"
+
+
+def _fqn(namespace: str, name: str) -> str:
+    return namespace.rstrip("/") + "/" + name
+
+
+class FlowProducer:
+    def __init__(self, node, stream_topic: str, window: int = FLOW_WINDOW):
+        self.node = node
+        self.window = FlowWindow(window)
+        self.topic = ack_topic(node.resolve_topic_name(stream_topic))
+        self._last_heard: dict[str, float] = {}
+        node.create_subscription(PointCloud2, self.topic, self._on_ack, FLOW_QOS)
+        node.create_timer(1.0, self._check_graph, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _on_ack(self, msg):
+        name = msg.header.frame_id
+        self._last_heard[name] = time.monotonic()
+        blocks = read_columns(msg).get("blocks", np.zeros(1))[0]
+        if blocks <= 0:
+            self.window.hello(name)
+        else:
+            self.window.ack(name, stamp_to_ns(msg.header.stamp))
+
+    def _check_graph(self):
+        if not self.window.consumers:
+            return
+        alive = {_fqn(i.node_namespace, i.node_name)
+                 for i in self.node.get_publishers_info_by_topic(self.topic)}
+        now = time.monotonic()
+        for name in list(self.window.consumers):
+            if name not in alive and now - self._last_heard.get(name, 0.0) > 2.0:
+                self.window.drop(name)
+                self.node.get_logger().warning(
+                    f"flow control: consumer {name} left the graph; the stream no longer "
+                    "waits for it")
+
+    def sent(self, stamp_ns: int):
+        self.window.sent(stamp_ns)
+
+    def may_send(self) -> bool:
+        return self.window.may_send()
+
+    def behind(self):
+        return self.window.behind()
+
+
+class FlowConsumer:
+    def __init__(self, node, stream_topic: str, every: int = 4):
+        self.node = node
+        self.name = node.get_fully_qualified_name()
+        self.every = max(1, int(every))
+        self.blocks = 0
+        self._stamp = 0
+        self.pub = node.create_publisher(PointCloud2, ack_topic(
+            node.resolve_topic_name(stream_topic)), FLOW_QOS)
+        node.create_timer(1.0, self._send, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._send()
+
+    def processed(self, stamp_ns: int):
+        """Call after a block has been fully handled (written, analysed)."""
+        self.blocks += 1
+        self._stamp = int(stamp_ns)
+        if self.blocks % self.every == 0:
+            self._send()
+
+    def _send(self):
+        self.pub.publish(table_msg({"blocks": np.array([self.blocks], np.float64)},
+                                   self._stamp, self.name))

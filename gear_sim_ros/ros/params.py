@@ -1,0 +1,114 @@
+"""Declaring a node's parameters from the spec tables of :mod:`gear_sim_ros.parameters`.
+
+rclpy types a parameter by its default and then refuses every other type:
+``-p speed_rpm:=1000``, ``speed_rpm: 1000`` in a params file and ``ros2 param
+set /gear_simulator speed_rpm 1000`` all send an INTEGER to a DOUBLE parameter
+and were refused ("expected 'Type.DOUBLE' got 'Type.INTEGER'"). An integer is
+a perfectly good floating-point value, so:
+
+* overrides (command line, params files) are converted before the parameter
+  is declared (rclpy checks them against the declared type at declaration);
+* later changes (the parameter services that ``ros2 param set`` calls) pass a
+  pre-set callback, which rclpy runs before its own type check, and which
+  turns an INTEGER for a float parameter into the same DOUBLE.
+
+Any other type is still refused by rclpy, with its one-line reason, and
+nothing changes; a bad override at start-up becomes a one-line
+:class:`~gear_sim_ros.errors.ParameterError`.
+"""
+
+from __future__ import annotations
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.parameter import Parameter
+
+from ..errors import ParameterError
+from ..parameters import ParamSpec, check_value
+
+
+def _bound(x: float) -> float:
+    # 6000 rpm computed through rad/s comes back as 6000.000000000001; a range
+    # printed in an error must read as the user wrote it
+    return float(f"{x:.12g}")
+
+
+def descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+    if spec.low is not None and spec.type is float:
+        d.floating_point_range = [FloatingPointRange(from_value=_bound(spec.low),
+                                                     to_value=_bound(spec.high), step=0.0)]
+    elif spec.low is not None and spec.type is int:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=1)]
+    if spec.choices:
+        d.additional_constraints = "one of: " + ", ".join(spec.choices)
+    return d
+
+
+def _as_double(p: Parameter) -> Parameter:
+    if p.type_ == Parameter.Type.INTEGER:
+        return Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+    if p.type_ == Parameter.Type.INTEGER_ARRAY:
+        return Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in p.value])
+    return p
+
+
+def declare(node, specs, defaults: dict, values: dict | None = None) -> None:
+    """Declare every spec on ``node``: default from ``defaults`` (or the spec),
+    descriptor with its range; integers accepted for floats (see module doc).
+
+    ``values`` gives explicit defaults for names (e.g. ``geometry.teeth_pinion``)
+    whose spec has no entry in ``defaults``. Raises ParameterError (one line)
+    for an override of the wrong type or out of range.
+    """
+    from ..parameters import default_of
+    floats = {s.name for s in specs if s.type is float}
+    float_lists = {s.name for s in specs if s.type is list and _is_float_list(s, defaults, values)}
+    # rclpy keeps the overrides of the command line and params files in this
+    # dict until the parameter is declared; it is the only place to convert them
+    overrides = getattr(node, "_parameter_overrides", {})
+    for name in floats | float_lists:
+        if name in overrides:
+            overrides[name] = _as_double(overrides[name])
+    for s in specs:
+        default = values[s.name] if values and s.name in values else default_of(s, defaults)
+        if s.type is float and default is not None:
+            default = float(default)
+        try:
+            node.declare_parameter(s.name, default, descriptor(s))
+        except InvalidParameterTypeException:
+            given = overrides[s.name].value if s.name in overrides else default
+            raise ParameterError(s.name, given, f"a {_type_word(s)} is needed") from None
+        except InvalidParameterValueException:
+            given = overrides[s.name].value if s.name in overrides else default
+            raise ParameterError(s.name, given, _allowed(s)) from None
+        if s.name in overrides:
+            reason = check_value(s, node.get_parameter(s.name).value)
+            if reason:
+                raise ParameterError(s.name, node.get_parameter(s.name).value,
+                                     reason.split("is not allowed: ", 1)[-1])
+
+    def integers_to_doubles(params):
+        return [_as_double(p) if p.name in floats or p.name in float_lists else p
+                for p in params]
+    node.add_pre_set_parameters_callback(integers_to_doubles)
+
+
+def _is_float_list(spec, defaults, values) -> bool:
+    d = values.get(spec.name) if values and spec.name in values else \
+        defaults.get(spec.name, spec.default)
+    return isinstance(d, list) and bool(d) and all(isinstance(v, float) for v in d)
+
+
+def _type_word(spec) -> str:
+    return {float: "number", int: "integer", bool: "boolean (true or false)",
+            str: "string", list: "list"}[spec.type]
+
+
+def _allowed(spec) -> str:
+    if spec.choices:
+        return "one of " + ", ".join(spec.choices)
+    if spec.low is not None:
+        return f"must lie in [{spec.low:g}, {spec.high:g}]"
+    return "see --help"
