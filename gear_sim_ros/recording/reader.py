@@ -96,13 +96,36 @@ def _why(e: Exception) -> str:
 def recover(src, dst, overwrite: bool = False) -> dict:
     """Copy every complete message of ``src`` (e.g. a recording whose writer was
     killed) into a valid, finished ``dst``. Returns counts per topic and where
-    the source ended."""
+    the source ended. RecordingError, and ``dst`` untouched, when not one
+    message can be recovered."""
     p = _check_file(src)
     out = Path(dst)
+    if out.is_dir():
+        raise RecordingError(f"{out}: a folder; give the name of a new file in it")
     if out.exists() and not overwrite:
         raise RecordingError(f"{out}: the file exists; choose another name")
+    if not out.parent.is_dir():
+        why = "is not a folder" if out.parent.exists() else "does not exist"
+        raise RecordingError(f"{out}: the folder {out.parent} {why}")
     if out.resolve() == p.resolve():
         raise RecordingError(f"{out}: recover into a new file, not the damaged one")
+    # written beside dst and renamed at the end, so that a failure (or nothing
+    # to recover) neither leaves a half file nor destroys the one --overwrite names
+    part = out.with_name(f".{out.name}.partial")
+    try:
+        counts, reason = _copy_records(p, part)
+        if not counts:
+            raise RecordingError(f"{p}: nothing to recover, not one complete message "
+                                 f"({reason}); {out} was not written")
+        part.replace(out)
+    except OSError as e:
+        raise RecordingError(f"{out}: cannot write ({e.strerror or _why(e)})") from None
+    finally:
+        part.unlink(missing_ok=True)
+    return {"counts": counts, "source_end": reason, "output": str(out)}
+
+
+def _copy_records(p: Path, out: Path) -> tuple[dict, str]:
     schemas, channels, counts = {}, {}, {}
     reason = "end of file"
     with open(p, "rb") as f, open(out, "wb") as g:
@@ -127,4 +150,4 @@ def recover(src, dst, overwrite: bool = False) -> dict:
         except (McapError, ValueError, EOFError, OSError) as e:
             reason = f"stopped at damaged data ({_why(e)})"
         w.finish()
-    return {"counts": counts, "source_end": reason, "output": str(out)}
+    return counts, reason
