@@ -23,6 +23,7 @@ import numpy as np
 
 from .analysis.spectrum import amplitude_spectrum, line_amplitudes, synchronous_length
 from .config import SimConfig, load_config
+from .errors import ParameterError, check_range
 from .physics.friction import FRICTION_MODELS, mu_along_path, path_kinematics
 from .physics.mesh import build_mesh_table
 from .physics.model import nominal_normal_load
@@ -81,10 +82,13 @@ def run_case(cfg: SimConfig, friction_model: str, severity: float,
 
 def run_study(out_dir, cfg: SimConfig | None = None, channel: str = "pinion_y",
               settle_s: float = 0.5, progress=None) -> dict:
-    """Run the nine cases, write figures and tables into ``out_dir``; return the summary."""
-    cfg = cfg or load_config()
+    """Run the nine cases, write figures and tables into ``out_dir``; return the summary.
+
+    The arguments are checked (ParameterError) before ``out_dir`` is created."""
     if channel not in ACC_COLUMNS:
-        raise ValueError(f"channel = {channel!r} is not allowed: one of {', '.join(ACC_COLUMNS)}")
+        raise ParameterError("channel", channel, "one of " + ", ".join(ACC_COLUMNS))
+    settle_s = check_range("settle_s", settle_s, 0)
+    cfg = cfg or load_config()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda msg: None)

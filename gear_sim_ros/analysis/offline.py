@@ -22,11 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ParameterError, check_range
 from ..physics.friction import FRICTION_MODELS
 from ..recording.errors import RecordingError
 from ..recording.reader import iter_messages, topics
 from ..table import read_columns, stamp_to_ns
-from .indicators import GearSpec
+from .indicators import GearSpec, minimum_window
 from .monitor import ACC_CHANNELS, WindowedMonitor
 from .spectrum import welch_amplitude_spectrum
 
@@ -40,15 +41,20 @@ def find_topic(available, suffix: str) -> str | None:
 
 def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float = 1.0,
                       hop_s: float = 0.5, teeth=None, progress=None) -> dict:
-    """``teeth`` (pinion, gear): default the shipped parameters file's, as the node's."""
+    """``teeth`` (pinion, gear): default the shipped parameters file's, as the node's.
+
+    Every argument is checked before the recording is read through and before
+    ``out_dir`` is created; errors are :class:`ParameterError` (named after the
+    arguments) or :class:`RecordingError`."""
     say = progress or (lambda m: None)
+    if channel not in ACC_CHANNELS:
+        raise ParameterError("channel", channel, "one of " + ", ".join(ACC_CHANNELS))
+    window_s, hop_s = check_window_and_hop(window_s, hop_s)
     if teeth is None:
         from ..config import read_parameters
         geo = read_parameters(None)[0]["geometry"]
         teeth = (int(geo["teeth_pinion"]), int(geo["teeth_gear"]))
-    if channel not in ACC_CHANNELS:
-        raise RecordingError(f"channel = {channel!r} is not allowed: one of "
-                             + ", ".join(ACC_CHANNELS))
+    gear = GearSpec(*teeth)
     available = topics(path)
     vib = find_topic(available, "gearbox/vibration")
     if vib is None:
@@ -56,8 +62,15 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
                              "in the recording; it has " + (", ".join(sorted(available))
                                                              or "no topics"))
     cond_topic = find_topic(available, "gearbox/condition")
+    if cond_topic and window_s > 0:
+        # the condition topic is a handful of messages: reading it first lets a
+        # window too short for the recording's slowest speed fail at once, not
+        # after the vibration has been read up to the first window
+        speeds = [float(read_columns(m)["speed_rpm"][0]) / 60.0
+                  for *_x, m in iter_messages(path, [cond_topic])]
+        check_window_for_speeds(window_s, gear, speeds)
     wanted = [vib] + ([cond_topic] if cond_topic else [])
-    monitor = WindowedMonitor(GearSpec(*teeth), None, window_s, hop_s)
+    monitor = WindowedMonitor(gear, None, window_s, hop_s)
     results, gaps, conditions = [], [], []
     samples, first_stamp, fs = [], None, None
     n_blocks = 0
@@ -71,7 +84,12 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
         stamp = stamp_to_ns(msg.header.stamp)
         if first_stamp is None:
             first_stamp = stamp
-        ev = monitor.feed(stamp, cols)
+        try:
+            ev = monitor.feed(stamp, cols)
+        except ValueError as e:
+            # a speed change the condition topic did not announce, stamps that
+            # step back, no speed at all: the recording does not fit the options
+            raise RecordingError(f"{path}: {e}") from None
         results += ev.results
         gaps += ev.gaps
         samples.append(cols[channel])
@@ -97,6 +115,32 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
     with open(out / "summary.json", "w") as f:
         json.dump(summary, f, indent=1)
     return summary
+
+
+def check_window_and_hop(window_s, hop_s) -> tuple[float, float]:
+    """``(window_s, hop_s)`` as floats, or ParameterError; the minimum window
+    needs the shaft speed (:func:`check_window_for_speeds`)."""
+    try:
+        w = float(window_s)
+    except (TypeError, ValueError):
+        w = math.nan
+    if not (math.isfinite(w) and w >= 0):
+        raise ParameterError("window_s", window_s, "a length in s is needed: > 0 (at least "
+                             "10 turns of the slower shaft), or 0 for automatic")
+    return w, check_range("hop_s", hop_s, 0, low_open=True)
+
+
+def check_window_for_speeds(window_s: float, gear: GearSpec, pinion_hz) -> None:
+    """ParameterError unless ``window_s`` (> 0) resolves the sidebands at every
+    pinion speed given (Hz; 0 or negative are ignored)."""
+    slow = [gear.slower_shaft_hz(f) for f in pinion_hz if f > 0]
+    if window_s <= 0 or not slow:
+        return
+    need = minimum_window(min(slow))
+    if window_s < need * (1 - 1e-9):
+        raise ParameterError("window_s", window_s,
+                             f"must be >= {need:.3f} s (10 turns of the slower shaft, at "
+                             f"{min(slow):.2f} Hz in this recording), or 0 for automatic")
 
 
 def _write_csv(path, results):
