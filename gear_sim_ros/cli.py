@@ -8,10 +8,13 @@ functions.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import sys
 import time
+from pathlib import Path
 
-from .errors import GearSimError
+from .errors import GearSimError, ParameterError
 
 
 def _study_parser(p: argparse.ArgumentParser):
@@ -62,10 +65,57 @@ def _info_parser(p: argparse.ArgumentParser):
     p.add_argument("file", help="MCAP recording")
 
 
+@contextlib.contextmanager
+def _option_names(**options):
+    """Library errors name the function's arguments (window_s); the user typed
+    options (--window): re-raise under the option's name."""
+    try:
+        yield
+    except ParameterError as e:
+        if e.name not in options:
+            raise
+        raise ParameterError(options[e.name], e.value, e.allowed) from None
+
+
+@contextlib.contextmanager
+def _output_folder(out: str):
+    """Refuse an ``--out`` that cannot become a folder, before any work; if the
+    command then fails, remove the folders it created, so an error leaves
+    nothing behind (a folder that existed before is left as it is)."""
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise ParameterError("--out", out, "a folder is needed, and this is an existing file")
+    created, base = None, p
+    while not base.exists() and not base.is_symlink():
+        created, base = base, base.parent
+    if not base.is_dir():
+        raise ParameterError("--out", out, f"{base} is a file, not a folder")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ParameterError("--out", out, f"the folder {base} is not writable")
+    try:
+        yield
+    except BaseException as e:
+        if created is not None:
+            import shutil
+            shutil.rmtree(created, ignore_errors=True)
+        # os.access cannot foresee everything (root in /proc, a full disk)
+        if isinstance(e, OSError) and e.filename and _inside(e.filename, created or p):
+            raise ParameterError("--out", out, f"cannot write {e.filename} "
+                                 f"({e.strerror or type(e).__name__})") from None
+        raise
+
+
+def _inside(name, folder: Path) -> bool:
+    f, n = folder.resolve(), Path(name).resolve()
+    return n == f or f in n.parents
+
+
 def _run_analyze(args) -> int:
     from .analysis.offline import analyze_recording
-    s = analyze_recording(args.file, args.out, args.channel, args.window, args.hop,
-                          progress=lambda m: print(m, file=sys.stderr, flush=True))
+    with _output_folder(args.out), _option_names(window_s="--window", hop_s="--hop",
+                                                  channel="--channel"):
+        s = analyze_recording(args.file, args.out, args.channel, args.window, args.hop,
+                              progress=lambda m: print(m, file=sys.stderr, flush=True))
     print(f"{s['blocks']} blocks ({s['samples'] / s['sample_rate_hz']:.1f} s), "
           f"{s['windows']} windows, {len(s['gaps'])} gap(s) -> {args.out}/: "
           + ", ".join(s["files"]))
@@ -83,7 +133,10 @@ def _run_recover(args) -> int:
 
 def _run_info(args) -> int:
     from .recording.reader import topics
-    for t in sorted(topics(args.file).values(), key=lambda t: t.topic):
+    found = topics(args.file)
+    if not found:
+        print(f"{args.file}: no topics (a valid recording with nothing in it)")
+    for t in sorted(found.values(), key=lambda t: t.topic):
         print(f"{t.topic:<32} {t.type_name:<40} {t.count:>9} messages")
     return 0
 
@@ -93,8 +146,9 @@ def _run_study(args) -> int:
     from .study import run_study
     cfg = load_config(args.config)
     t0 = time.perf_counter()
-    summary = run_study(args.out, cfg, channel=args.channel, settle_s=args.settle,
-                        progress=lambda m: print(m, file=sys.stderr, flush=True))
+    with _output_folder(args.out), _option_names(channel="--channel", settle_s="--settle"):
+        summary = run_study(args.out, cfg, channel=args.channel, settle_s=args.settle,
+                            progress=lambda m: print(m, file=sys.stderr, flush=True))
     print(f"study written to {args.out}/ in {time.perf_counter() - t0:.1f} s: "
           + ", ".join(summary["files"]))
     print("the paper's conclusions, checked on our model (details in conclusions.json):")
@@ -143,6 +197,11 @@ def _guard(fn, args) -> int:
         return fn(args)
     except GearSimError as e:
         print(f"gear-sim: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        # a file the library did not expect to fail (unreadable, disk full)
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"gear-sim: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("gear-sim: interrupted", file=sys.stderr)
@@ -219,6 +278,8 @@ def _run_node(name: str, rest: list) -> int:
     if rest[:1] in (["-h"], ["--help"]):
         print(node_help(name))
         return 0
+    from . import stopping
+    stopping.install()      # before rclpy and numba load: Ctrl-C at start-up stops quietly
     module = importlib.import_module(NODE_COMMANDS[name][1])
     return module.main([f"gear-sim {name}"] + rest)
 

@@ -1,0 +1,143 @@
+"""The plain commands (analyze, study, recover, info) on bad input and on
+recordings with gaps, run as a user runs them (a subprocess)."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BLOCK = 512
+
+
+def gear_sim(*args, cwd, timeout=120):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    return subprocess.run([sys.executable, "-m", "gear_sim_ros.cli", *map(str, args)],
+                          cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def write_recording(path, seconds, drop_blocks=()):
+    """An MCAP file as the recorder writes it: the condition table, then
+    ``seconds`` of simulated vibration in blocks of 512, without the blocks
+    whose indices are in ``drop_blocks``. Returns the sample rate."""
+    from rclpy.serialization import serialize_message
+    from gear_sim_ros.config import load_config
+    from gear_sim_ros.physics.simulator import ACC_COLUMNS, GearboxSimulator
+    from gear_sim_ros.recording.writer import McapWriter
+    from gear_sim_ros.ros.messages import condition_columns, table_msg
+    cfg = load_config()
+    sim = GearboxSimulator(cfg.params, cfg.condition, seed=cfg.seed)
+    fs = cfg.params.sample_rate
+    w = McapWriter(path)
+    w.add_channel("/gearbox/condition", "sensor_msgs/msg/PointCloud2")
+    w.add_channel("/gearbox/vibration", "sensor_msgs/msg/PointCloud2")
+    cond = condition_columns(cfg.condition, 0, fs, sim.table.coulomb_mu)
+    w.write("/gearbox/condition", serialize_message(table_msg(cond, 0, "gearbox")), 0, 0)
+    for i in range(int(round(seconds * fs / BLOCK))):
+        b = sim.advance(BLOCK)
+        if i in drop_blocks:
+            continue
+        cols = {c: b.acc[:, k].astype(np.float32) for k, c in enumerate(ACC_COLUMNS)}
+        cols["pinion_angle"] = b.column("pinion_angle").astype(np.float32)
+        t = int(round(b.start_index * 1e9 / fs))
+        w.write("/gearbox/vibration", serialize_message(table_msg(cols, t, "gearbox")), t, t)
+    w.close()
+    return fs
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    path = tmp_path_factory.mktemp("rec") / "run.mcap"
+    write_recording(path, 3.0)
+    return path
+
+
+def tree(folder: Path) -> dict:
+    """Every path under ``folder`` with its content (None for a folder)."""
+    return {p.relative_to(folder): None if p.is_dir() else p.read_bytes()
+            for p in sorted(folder.rglob("*"))}
+
+
+# {rec}: a valid 3 s recording; {magic}: a file with only the MCAP magic;
+# "afile": an existing regular file in the working folder
+BAD = {
+    "analyze-window-too-short": (["analyze", "{rec}", "--out", "o", "--window", "0.1"],
+                                 ["--window = 0.1", "0.400 s"]),
+    "analyze-window-negative": (["analyze", "{rec}", "--out", "o", "--window", "-1"],
+                                ["--window = -1.0", "0 for automatic"]),
+    "analyze-window-nan": (["analyze", "{rec}", "--out", "o", "--window", "nan"],
+                           ["--window = nan"]),
+    "analyze-hop-zero": (["analyze", "{rec}", "--out", "o", "--hop", "0"],
+                         ["--hop = 0.0", "> 0"]),
+    "analyze-channel": (["analyze", "{rec}", "--out", "o", "--channel", "foo"],
+                        ["--channel = 'foo'", "pinion_y"]),
+    "analyze-out-is-a-file": (["analyze", "{rec}", "--out", "afile"],
+                              ["--out = 'afile'", "existing file"]),
+    "analyze-out-under-a-file": (["analyze", "{rec}", "--out", "afile/sub/o"],
+                                 ["--out = 'afile/sub/o'", "afile is a file"]),
+    "analyze-out-unwritable": (["analyze", "{rec}", "--out", "/proc/gear_sim_x/o"],
+                               ["--out = '/proc/gear_sim_x/o'"]),
+    "study-channel": (["study", "--channel", "foo", "--out", "o"],
+                      ["--channel = 'foo'", "pinion_x, pinion_y"]),
+    "study-settle-negative": (["study", "--settle", "-1", "--out", "o"],
+                              ["--settle = -1.0", ">= 0"]),
+    "study-out-is-a-file": (["study", "--out", "afile"], ["--out = 'afile'", "existing file"]),
+    "study-out-under-a-file": (["study", "--out", "afile/o"],
+                               ["--out = 'afile/o'", "afile is a file"]),
+    "study-out-unwritable": (["study", "--out", "/proc/gear_sim_x"],
+                             ["--out = '/proc/gear_sim_x'"]),
+    "recover-folder-missing": (["recover", "{rec}", "nodir/sub/new.mcap"],
+                               ["nodir/sub/new.mcap", "nodir/sub does not exist"]),
+    "recover-under-a-file": (["recover", "{rec}", "afile/new.mcap"],
+                             ["afile/new.mcap", "not a folder"]),
+    "recover-nothing-recoverable": (["recover", "{magic}", "new.mcap"],
+                                    ["magic.mcap", "nothing to recover"]),
+    # --overwrite must not destroy the file when there is nothing to put in it
+    "recover-nothing-overwrite": (["recover", "{magic}", "afile", "--overwrite"],
+                                  ["magic.mcap", "nothing to recover"]),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_input_fails_with_one_line_and_leaves_nothing(case, recording, tmp_path):
+    template, fragments = BAD[case]
+    (tmp_path / "afile").write_text("keep me")
+    magic = tmp_path / "magic.mcap"
+    magic.write_bytes(b"\x89MCAP0\r\n")
+    before = tree(tmp_path)
+    args = [a.format(rec=recording, magic=magic) for a in template]
+    r = gear_sim(*args, cwd=tmp_path)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("gear-sim: error: "), lines[0]
+    for f in fragments:
+        assert f in lines[0], (f, lines[0])
+    assert tree(tmp_path) == before
+    assert not Path("/proc/gear_sim_x").exists()
+
+
+def test_info_says_when_a_recording_has_no_topics(tmp_path):
+    from mcap.writer import Writer
+    path = tmp_path / "empty.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start(profile="ros2", library="test")
+        w.finish()
+    r = gear_sim("info", path, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines() == [f"{path}: no topics (a valid recording with "
+                                             "nothing in it)"]
+
+
+def test_info_and_recover_of_a_good_recording(recording, tmp_path):
+    r = gear_sim("info", recording, cwd=tmp_path)
+    assert r.returncode == 0 and "/gearbox/vibration" in r.stdout
+    r = gear_sim("recover", recording, "fixed.mcap", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "/gearbox/vibration 300" in r.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fixed.mcap"]   # no .partial left
