@@ -22,3 +22,26 @@ def cfg():
 @pytest.fixture(scope="session")
 def geom(cfg):
     return cfg.params.geometry
+
+
+# --- markers: `pytest -m unit` runs the tests that need no ROS graph and no process ---
+MARKERS = {
+    "unit": "no ROS graph, no subprocess: the fast tests (added to every test without "
+            "one of the markers below)",
+    "ros": "builds nodes in a ROS graph (own rclpy Context, DDS on loopback)",
+    "system": "starts gear-sim processes (pipeline, recorder...) and waits for them",
+    "install": "builds and installs the package (colcon, pip) and runs what it installed",
+    "realtime": "paced on the wall clock: its wall time is at least the simulated time",
+}
+
+
+def pytest_configure(config):
+    for name, text in MARKERS.items():
+        config.addinivalue_line("markers", f"{name}: {text}")
+
+
+def pytest_collection_modifyitems(config, items):
+    heavy = {"ros", "system", "install"}
+    for item in items:
+        if not heavy & {m.name for m in item.iter_markers()}:
+            item.add_marker(pytest.mark.unit)

@@ -18,6 +18,7 @@ from gear_sim_ros.table import GapDetector, read_columns, stamp_to_ns
 ROOT = Path(__file__).resolve().parents[1]
 FS = 51200.0
 SECONDS = 60.0
+pytestmark = pytest.mark.system
 
 
 def gear_sim(*args, timeout=180, **kw):

@@ -24,6 +24,7 @@ from gear_sim_ros.table import GapDetector, read_columns, stamp_to_ns  # noqa: E
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 51200.0
+pytestmark = pytest.mark.ros
 
 
 class Graph:
@@ -268,6 +269,7 @@ def test_diagnostics_detect_a_dropped_block(graph):
         assert c["t_end"][0] <= gap_start + 1e-9 or c["t_start"][0] >= gap_end - 1e-9
 
 
+@pytest.mark.system
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_pipeline_shuts_down_cleanly(sig, tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT))

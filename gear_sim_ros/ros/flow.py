@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
 from sensor_msgs.msg import PointCloud2
 
 from ..flow import FlowWindow
@@ -85,10 +86,13 @@ class FlowConsumer:
         self.every = max(1, int(every))
         self.blocks = 0
         self._stamp = 0
+        # a producer that appears hears from us as soon as the link is up, not
+        # only at the next heartbeat: it must know us before it runs far ahead
+        events = PublisherEventCallbacks(matched=lambda info: self._send()
+                                         if info.current_count_change > 0 else None)
         self.pub = node.create_publisher(PointCloud2, ack_topic(
-            node.resolve_topic_name(stream_topic)), FLOW_QOS)
+            node.resolve_topic_name(stream_topic)), FLOW_QOS, event_callbacks=events)
         node.create_timer(1.0, self._send, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._send()
 
     def processed(self, stamp_ns: int):
         """Call after a block has been fully handled (written, analysed)."""

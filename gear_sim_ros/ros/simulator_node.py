@@ -90,6 +90,7 @@ class SimulatorNode(Node):
         self.duration_s = float(self.get_parameter("duration_s").value)
         self.wait_for = int(self.get_parameter("wait_for_subscribers").value)
         self._waiting_since = time.monotonic() if self.wait_for else None
+        self._grace_until = None
         self._started = False
         self.finished = False
         # settle (this also loads the compiled kernel now, not in the first tick)
@@ -190,12 +191,19 @@ class SimulatorNode(Node):
         if self.finished:
             return
         if self._waiting_since is not None:
+            now = time.monotonic()
             matched = self.pub_vib.get_subscription_count()
-            if matched < self.wait_for and time.monotonic() - self._waiting_since < 10.0:
+            if matched < self.wait_for and now - self._waiting_since < 10.0:
                 return
             if matched < self.wait_for:
                 self.get_logger().warning(f"starting with {matched} of {self.wait_for} "
                                           "expected subscribers after 10 s")
+            # flow-controlled consumers say hello as soon as their ack link is up,
+            # which DDS may match a little after the stream itself: give them a moment
+            if self._grace_until is None:
+                self._grace_until = now + 0.5
+            if now < self._grace_until:
+                return
             self._waiting_since = None
         if not self._started:           # the stream's time starts with its first block
             self._started = True
