@@ -117,8 +117,8 @@ def _run_analyze(args) -> int:
         s = analyze_recording(args.file, args.out, args.channel, args.window, args.hop,
                               progress=lambda m: print(m, file=sys.stderr, flush=True))
     print(f"{s['blocks']} blocks ({s['samples'] / s['sample_rate_hz']:.1f} s), "
-          f"{s['windows']} windows, {len(s['gaps'])} gap(s) -> {args.out}/: "
-          + ", ".join(s["files"]))
+          f"{s['windows']} windows, {len(s['gaps'])} gap(s), {s['missing_samples']} samples "
+          f"missing -> {args.out}/: " + ", ".join(s["files"]))
     return 0
 
 

@@ -141,3 +141,93 @@ def test_info_and_recover_of_a_good_recording(recording, tmp_path):
     assert r.returncode == 0, r.stderr
     assert "/gearbox/vibration 300" in r.stdout
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fixed.mcap"]   # no .partial left
+
+
+# --- a recording with gaps ------------------------------------------------------------
+
+DROPPED = range(100, 105)          # 3 s in blocks of 512 at 51.2 kHz: 1.00 s to 1.05 s
+
+
+@pytest.fixture(scope="module")
+def gap_analysis(tmp_path_factory):
+    import csv
+    import json
+    d = tmp_path_factory.mktemp("gaps")
+    fs = write_recording(d / "gaps.mcap", 3.0, drop_blocks=set(DROPPED))
+    r = gear_sim("analyze", d / "gaps.mcap", "--out", d / "a", cwd=d)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((d / "a" / "summary.json").read_text())
+    rows = list(csv.DictReader(open(d / "a" / "indicators.csv")))
+    return fs, r.stdout, summary, rows
+
+
+def test_analyze_names_the_gap_in_stream_time(gap_analysis):
+    fs, stdout, s, _rows = gap_analysis
+    gap_start, gap_end = DROPPED[0] * BLOCK / fs, (DROPPED[-1] + 1) * BLOCK / fs
+    assert s["gaps"] == [{"t_start_s": pytest.approx(gap_start, abs=1e-9),
+                          "t_end_s": pytest.approx(gap_end, abs=1e-9),
+                          "missing_samples": len(DROPPED) * BLOCK}]
+    assert s["missing_samples"] == len(DROPPED) * BLOCK
+    assert "1 gap(s), 2560 samples missing" in stdout.strip().splitlines()[-1]
+
+
+def test_analyze_segments_cover_exactly_the_samples_present(gap_analysis):
+    fs, _out, s, _rows = gap_analysis
+    present = (300 - len(DROPPED)) * BLOCK
+    assert s["samples"] == present and s["blocks"] == 300 - len(DROPPED)
+    expected = [(0, DROPPED[0] * BLOCK), ((DROPPED[-1] + 1) * BLOCK, 300 * BLOCK)]
+    assert [(round(g["t_start_s"] * fs), round(g["t_end_s"] * fs)) for g in s["segments"]] \
+        == expected
+    assert [g["samples"] for g in s["segments"]] == [b - a for a, b in expected]
+    assert sum(g["samples"] for g in s["segments"]) == present
+    # segments and gaps tile the stream, in order
+    for before, gap, after in zip(s["segments"], s["gaps"], s["segments"][1:]):
+        assert before["t_end_s"] == gap["t_start_s"] and gap["t_end_s"] == after["t_start_s"]
+
+
+def test_analyze_no_window_or_spectrum_segment_spans_the_gap(gap_analysis):
+    fs, _out, s, rows = gap_analysis
+    gap = s["gaps"][0]
+    assert len(rows) == s["windows"] == 3     # 1 s windows, 0.5 s hop: 1 before, 2 after
+    for r in rows:
+        t0, t1 = float(r["t_start"]), float(r["t_end"])
+        assert t1 <= gap["t_start_s"] + 1e-9 or t0 >= gap["t_end_s"] - 1e-9, (t0, t1)
+    # Welch segments taken within each segment only: 2 in the first, 5 in the
+    # second (8 if they ran across the splice)
+    sp = s["spectrum"]
+    step = sp["nperseg"] // 2
+    within = [(g["samples"] - sp["nperseg"]) // step + 1 for g in s["segments"]
+              if g["samples"] >= sp["nperseg"]]
+    assert sp["welch_segments_averaged"] == sum(within) == 7
+    assert sp["segments_used"] == [0, 1] and "note" not in sp
+
+
+def test_welch_of_stretches_is_free_of_the_splice():
+    from gear_sim_ros.analysis.offline import contiguous_welch
+    from gear_sim_ros.analysis.spectrum import welch_amplitude_spectrum
+    fs, n = 51200.0, 40000
+    t = np.arange(n) / fs
+    a = np.sin(2 * np.pi * 1450 * t)
+    b = np.sin(2 * np.pi * 1450 * t + 2.0)    # resumes at another phase, as after a gap
+    f, amp, count, used = contiguous_welch([a, b], fs, 16384)
+    far = (f > 5000) & (f < 20000)
+    assert count == 2 * ((n - 16384) // 8192 + 1) and used == [0, 1]
+    assert amp[np.argmin(abs(f - 1450))] == pytest.approx(1.0, rel=1e-6)   # on a bin
+    _f, spliced = welch_amplitude_spectrum(np.concatenate([a, b]), fs, 16384)
+    assert amp[far].max() < 1e-6 < spliced[far].max()
+    # nothing long enough: said, not raised
+    assert contiguous_welch([a[:100]], fs, 16384) == (None, None, 0, [])
+
+
+def test_trend_lines_break_between_windows_not_one_hop_apart():
+    from types import SimpleNamespace
+    from gear_sim_ros.analysis.offline import trend_breaks
+    fs = 51200.0
+    win = lambda t0: SimpleNamespace(t_start=t0)  # noqa: E731
+    gaps = [{"t_start_s": 1.0, "t_end_s": 1.05}]
+    assert trend_breaks([win(0.0), win(0.5), win(1.05), win(1.55)], 0.5, fs, gaps) == [2]
+    # hop longer than the window: the restart after the gap happens to come
+    # sooner than one hop, still not adjacent
+    gaps = [{"t_start_s": 4.0, "t_end_s": 4.01}]
+    assert trend_breaks([win(0.0), win(3.0), win(4.01), win(7.01)], 3.0, fs, gaps) == [2]
+    assert trend_breaks([win(0.0), win(0.5), win(1.0)], 0.5, fs, []) == []

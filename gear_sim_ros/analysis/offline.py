@@ -11,6 +11,11 @@ node (same windows, same values), and writes
 * ``trends.png``       indicator trends over time with the ground-truth
   condition (severity, friction model) shaded;
 * ``summary.json``     what was read and found.
+
+A recording may have gaps (blocks lost): every time axis is the stream's
+(from the block stamps), no window and no spectrum segment spans a gap, the
+spectrogram is blank and the trend lines broken across one, and the summary
+lists the gaps and the contiguous segments.
 """
 
 from __future__ import annotations
@@ -72,7 +77,7 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
     wanted = [vib] + ([cond_topic] if cond_topic else [])
     monitor = WindowedMonitor(gear, None, window_s, hop_s)
     results, gaps, conditions = [], [], []
-    samples, first_stamp, fs = [], None, None
+    stretches = []          # [first stamp ns, [channel arrays]]: contiguous runs of blocks
     n_blocks = 0
     for topic, _type, _log, _pub, msg in iter_messages(path, wanted):
         if topic == cond_topic:
@@ -82,8 +87,6 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
             continue
         cols = read_columns(msg)
         stamp = stamp_to_ns(msg.header.stamp)
-        if first_stamp is None:
-            first_stamp = stamp
         try:
             ev = monitor.feed(stamp, cols)
         except ValueError as e:
@@ -92,29 +95,90 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
             raise RecordingError(f"{path}: {e}") from None
         results += ev.results
         gaps += ev.gaps
-        samples.append(cols[channel])
+        # the monitor's gap decision, so stretches and windows split at the same blocks
+        if not stretches or ev.gaps:
+            stretches.append([stamp, []])
+        stretches[-1][1].append(cols[channel])
         n_blocks += 1
         if n_blocks % 2000 == 0:
             say(f"{n_blocks} blocks read, {len(results)} windows")
     if n_blocks == 0:
         raise RecordingError(f"{path}: the topic {vib} holds no messages")
     fs = monitor.sample_rate
+    if fs is None:
+        raise RecordingError(f"{path}: one block and no condition topic: the sample rate is "
+                             "unknown")
+    runs = [(t0 / 1e9, np.concatenate(blocks).astype(float)) for t0, blocks in stretches]
+    # stamps are integer ns: rounding there drops float noise (1.2000000000000002)
+    segments = [{"t_start_s": round(t0, 9), "t_end_s": round(t0 + x.size / fs, 9),
+                 "samples": int(x.size), "blocks": len(b)}
+                for (t0, x), (_s, b) in zip(runs, stretches)]
+    gap_rows = [{"t_start_s": a["t_end_s"], "t_end_s": b["t_start_s"], "missing_samples": int(n)}
+                for a, b, (_stamp, n) in zip(segments, segments[1:], gaps)]
+    pinion_hz = results[-1].pinion_hz if results else (monitor.speed_hz or 25.0)
+    n_present = sum(sg["samples"] for sg in segments)
+    missing = sum(g["missing_samples"] for g in gap_rows)
+    say(f"{n_blocks} blocks, {len(results)} windows, {len(gaps)} gap(s) ({missing} samples "
+        "missing); writing plots")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / "indicators.csv", results)
-    x = np.concatenate(samples).astype(float)
-    pinion_hz = results[-1].pinion_hz if results else (monitor.speed_hz or 25.0)
-    say(f"{n_blocks} blocks, {len(results)} windows, {len(gaps)} gap(s); writing plots")
-    _plots(out, x, fs, first_stamp / 1e9, channel, pinion_hz, teeth[0], results, conditions)
+    plotted = _plots(out, runs, fs, channel, pinion_hz, teeth[0], results, conditions,
+                     gap_rows, hop_s)
+    for note in (plotted["spectrum"].get("note"), plotted["spectrogram"].get("note")):
+        if note:
+            say(note)
     summary = {"file": str(path), "vibration_topic": vib, "condition_topic": cond_topic,
-               "blocks": n_blocks, "samples": int(x.size), "sample_rate_hz": fs,
-               "windows": len(results), "gaps": [{"t_s": s / 1e9, "missing_samples": n}
-                                                 for s, n in gaps],
-               "conditions": conditions, "channel": channel,
+               "channel": channel, "sample_rate_hz": fs, "blocks": n_blocks,
+               "samples": n_present, "missing_samples": missing,
+               "t_start_s": segments[0]["t_start_s"], "t_end_s": segments[-1]["t_end_s"],
+               "window_s": window_s, "hop_s": hop_s, "windows": len(results),
+               "gaps": gap_rows, "segments": segments, **plotted,
+               "conditions": [_finite_or_none(c) for c in conditions],
                "files": ["indicators.csv", "spectrum.png", "spectrogram.png", "trends.png"]}
     with open(out / "summary.json", "w") as f:
-        json.dump(summary, f, indent=1)
+        json.dump(summary, f, indent=1, allow_nan=False)
     return summary
+
+
+def _finite_or_none(row: dict) -> dict:
+    # JSON has no NaN (coulomb_mu is NaN for the other models): null instead
+    return {k: v if math.isfinite(v) else None for k, v in row.items()}
+
+
+def contiguous_welch(runs, fs: float, nperseg: int, overlap: float = 0.5, win: str = "hann"):
+    """Welch amplitude spectrum of a stream with gaps: every segment lies within
+    one contiguous run (across a splice the signal jumps, and the jump spreads
+    over the whole spectrum). Powers are averaged over all segments of all runs
+    long enough. Returns ``(freqs, amplitudes, segments averaged, indices of the
+    runs used)``; freqs and amplitudes None when no run holds ``nperseg``."""
+    hop = max(1, int(round(nperseg * (1 - overlap))))
+    power, count, used, freqs = None, 0, [], None
+    for i, x in enumerate(runs):
+        if x.size < nperseg:
+            continue
+        freqs, a = welch_amplitude_spectrum(x, fs, nperseg, overlap, win)
+        k = len(range(0, x.size - nperseg + 1, hop))
+        power = k * a ** 2 if power is None else power + k * a ** 2
+        count += k
+        used.append(i)
+    if not count:
+        return None, None, 0, []
+    return freqs, np.sqrt(power / count), count, used
+
+
+def trend_breaks(results, hop_s: float, fs: float, gaps) -> list:
+    """Indices ``i`` of the windows that do not follow window ``i - 1`` by one
+    hop (a gap restarted the windows, or the automatic window changed): a
+    trend line must not join them."""
+    hop = max(1, int(round(hop_s * fs))) / fs
+    resumed = [g["t_end_s"] for g in gaps]
+    out = []
+    for i in range(1, len(results)):
+        a, b = results[i - 1].t_start, results[i].t_start
+        if abs(b - a - hop) > 0.5 / fs or any(a < t <= b + 0.5 / fs for t in resumed):
+            out.append(i)
+    return out
 
 
 def check_window_and_hop(window_s, hop_s) -> tuple[float, float]:
@@ -156,40 +220,82 @@ def _write_csv(path, results):
                        + [repr(v) for v in r.flat().values()])
 
 
-def _plots(out, x, fs, t0, channel, pinion_hz, z1, results, conditions):
+#: unit of each trend: si is a mean sideband amplitude; ser, FM4, NA4 and
+#: kurtosis are ratios of like quantities
+TREND_UNITS = {"ser_1": "-", "si_1": "m/s^2", "fm4": "-", "na4": "-", "kurtosis": "-",
+               "rms": "m/s^2"}
+
+
+def _plots(out, runs, fs, channel, pinion_hz, z1, results, conditions, gaps, hop_s) -> dict:
+    """Writes the three figures; returns what the spectrum and spectrogram were
+    computed from (for the summary)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
     from scipy.signal import spectrogram
 
+    t_first, t_last = runs[0][0], runs[-1][0] + runs[-1][1].size / fs
     fm = z1 * pinion_hz
-    nper = min(x.size, int(2 ** math.ceil(math.log2(max(fs * 12 / pinion_hz, 256)))))
-    f, a = welch_amplitude_spectrum(x, fs, nper, 0.5, "hann")
+    nper = int(2 ** math.ceil(math.log2(max(fs * 12 / pinion_hz, 256))))
+    f, a, n_avg, used = contiguous_welch([x for _t, x in runs], fs, nper, 0.5, "hann")
+    spec = {"nperseg": nper, "resolution_hz": fs / nper, "welch_segments_averaged": n_avg,
+            "segments_used": used}
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    if f is None:
+        longest = max(x.size for _t, x in runs)
+        spec["note"] = (f"no spectrum: no contiguous stretch holds the {nper} samples "
+                        f"({nper / fs:.3f} s) that resolve the sidebands; the longest holds "
+                        f"{longest} ({longest / fs:.3f} s)")
     for k, ax in enumerate(axes, 1):
-        sel = (f > k * fm - 8.5 * pinion_hz) & (f < k * fm + 8.5 * pinion_hz)
-        ax.semilogy(f[sel], np.maximum(a[sel], 1e-7), lw=0.8)
+        if f is not None:
+            sel = (f > k * fm - 8.5 * pinion_hz) & (f < k * fm + 8.5 * pinion_hz)
+            ax.semilogy(f[sel], np.maximum(a[sel], 1e-7), lw=0.8)
+        else:
+            ax.set_xlim(k * fm - 8.5 * pinion_hz, k * fm + 8.5 * pinion_hz)
         for n in range(-6, 7):
             ax.axvline(k * fm + n * pinion_hz, color="tab:red" if n else "k", lw=0.5,
                        alpha=0.35 if n else 0.6, ls="--" if n else "-")
         ax.set(title=f"{k} x f_m = {k * fm:.0f} Hz, sidebands every {pinion_hz:.2f} Hz",
                xlabel="frequency [Hz]", ylabel=f"{channel} amplitude [m/s^2]")
         ax.grid(alpha=0.3)
-    fig.suptitle(f"Welch amplitude spectrum (Hann, {nper} samples) of the whole recording")
+    if f is None:
+        fig.text(0.5, 0.5, spec["note"], ha="center", va="center", wrap=True,
+                 bbox={"facecolor": "white", "edgecolor": "tab:red"})
+        fig.suptitle("Welch amplitude spectrum: not computed")
+    else:
+        within = (f"{len(used)} of the {len(runs)} contiguous stretches (no segment spans a "
+                  "gap)" if len(runs) > 1 else "the whole recording")
+        fig.suptitle(f"Welch amplitude spectrum (Hann, {nper} samples, {n_avg} segments) "
+                     f"of {within}")
     fig.tight_layout()
     fig.savefig(out / "spectrum.png", dpi=110)
     plt.close(fig)
 
     fmax = min(fs / 2, 4.2 * fm)
-    f2, t2, s2 = spectrogram(x, fs, window="hann", nperseg=min(4096, x.size),
-                             noverlap=min(2048, x.size // 2), scaling="spectrum")
-    sel = f2 <= fmax
+    nsg = 4096
+    tiles, tiled = [], []
+    for i, (t0, x) in enumerate(runs):
+        if x.size >= nsg:
+            tiled.append(i)
+            f2, t2, s2 = spectrogram(x, fs, window="hann", nperseg=nsg, noverlap=nsg // 2,
+                                     scaling="spectrum")
+            sel = f2 <= fmax
+            tiles.append((t0 + t2, f2[sel], 10 * np.log10(np.maximum(s2[sel], 1e-14))))
+    sgram = {"nperseg": nsg, "segments_used": tiled}
+    if len(tiles) < len(runs):
+        sgram["note"] = (f"spectrogram: {len(runs) - len(tiles)} contiguous stretch(es) "
+                         f"shorter than {nsg} samples left blank")
     fig, ax = plt.subplots(figsize=(12, 4.5))
-    im = ax.pcolormesh(t0 + t2, f2[sel], 10 * np.log10(np.maximum(s2[sel], 1e-14)),
-                       shading="auto", cmap="viridis")
-    fig.colorbar(im, ax=ax, label="power [dB re 1 (m/s^2)^2]")
-    ax.set(title=f"spectrogram of {channel}", xlabel="simulated time [s]",
-           ylabel="frequency [Hz]")
+    if tiles:
+        norm = Normalize(min(d.min() for *_x, d in tiles), max(d.max() for *_x, d in tiles))
+        for tt, ff, db in tiles:
+            im = ax.pcolormesh(tt, ff, db, shading="auto", cmap="viridis", norm=norm)
+        fig.colorbar(im, ax=ax, label="power [dB re 1 (m/s^2)^2]")
+    _mark_gaps(ax, gaps, label_y=0.97)
+    ax.set(title=f"spectrogram of {channel}" + (f" (blank: {len(gaps)} gap(s))" if gaps else ""),
+           xlabel="stream time [s]", ylabel="frequency [Hz]", xlim=(t_first, t_last),
+           ylim=(0, fmax))
     fig.tight_layout()
     fig.savefig(out / "spectrogram.png", dpi=110)
     plt.close(fig)
@@ -197,19 +303,39 @@ def _plots(out, x, fs, t0, channel, pinion_hz, z1, results, conditions):
     fig, axes = plt.subplots(len(TREND_INDICATORS), 1, figsize=(11, 2.0 * len(TREND_INDICATORS)),
                              sharex=True)
     ch = ACC_CHANNELS.index(channel)
-    t = np.array([0.5 * (r.t_start + r.t_end) for r in results])
-    end = t[-1] + 1 if t.size else t0 + x.size / fs
+    breaks = set(trend_breaks(results, hop_s, fs, gaps))
+    # a NaN between two windows that are not one hop apart breaks the line
+    rows = []
+    for i, r in enumerate(results):
+        if i in breaks:
+            rows.append(None)
+        rows.append(r)
+    t = np.array([np.nan if r is None else 0.5 * (r.t_start + r.t_end) for r in rows])
     for ax, name in zip(axes, TREND_INDICATORS):
-        v = [r.values[name][ch] if name in r.values else np.nan for r in results]
+        v = [np.nan if r is None or name not in r.values else r.values[name][ch] for r in rows]
         ax.plot(t, v, ".-", lw=0.8)
-        ax.set_ylabel(name)
+        ax.set_ylabel(f"{name} [{TREND_UNITS[name]}]")
         ax.grid(alpha=0.3)
-        _shade(ax, conditions, fs, end)
-    axes[0].set_title(f"indicators of {channel} per window; shading: ground-truth severity")
-    axes[-1].set_xlabel("simulated time [s] (window centre)")
+        _shade(ax, conditions, fs, t_last)
+        _mark_gaps(ax, gaps, label_y=0.5 if ax is axes[-1] else None)
+    axes[0].set_title(f"indicators of {channel} per window; shading: ground-truth severity"
+                      + ("; grey: gaps" if gaps else ""))
+    axes[-1].set_xlabel("stream time [s] (window centre)")
+    axes[-1].set_xlim(t_first, t_last)
     fig.tight_layout()
     fig.savefig(out / "trends.png", dpi=110)
     plt.close(fig)
+    return {"spectrum": spec, "spectrogram": sgram}
+
+
+def _mark_gaps(ax, gaps, label_y=None):
+    # a line as well as the span: a 10 ms gap is too narrow to see in a long recording
+    for g in gaps:
+        ax.axvspan(g["t_start_s"], g["t_end_s"], color="0.6", alpha=0.6, lw=0, zorder=3)
+        ax.axvline(g["t_start_s"], color="0.35", lw=0.6, ls=":", zorder=3)
+        if label_y is not None:
+            ax.text(g["t_end_s"], label_y, f" gap {g['missing_samples']}",
+                    transform=ax.get_xaxis_transform(), fontsize=7, va="top", color="0.3")
 
 
 def _shade(ax, conditions, fs, end):
