@@ -271,3 +271,30 @@ def test_truncated_and_wrong_topic_files(recording, tmp_path):
     assert r.returncode == 2 and "none of the expected topics" in r.stderr
     r = gear_sim("replay", str(recording), "--topics", "/nope")
     assert r.returncode == 2 and "no topic '/nope'" in r.stderr
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["simulator", "--ros-args", "-p", "speed_rpm:=fast"], "speed_rpm"),
+    (["simulator", "--ros-args", "-p", "severity:=1.5"], "severity"),
+    (["simulator", "--ros-args", "-p", "friction_model:=wet"], "wet"),
+    (["simulator", "--ros-args", "--params-file", "/nonexistent/p.yaml"], "p.yaml"),
+    (["pipeline", "--ros-args", "--params-file", "MALFORMED"], "parse"),
+    (["pipeline", "--ros-args", "-p", "output:=/proc/run.mcap"], "/proc/run.mcap"),
+    (["pipeline", "--ros-args", "-p", "output:=FILE/run.mcap"], "is not a folder"),
+    (["recorder", "--ros-args", "-p", "output:=/nonexistent/dir/run.mcap"], "does not exist"),
+    (["recorder", "--ros-args", "-p", "compression:=gzip"], "gzip"),
+])
+def test_bad_node_input_is_one_line_and_nothing_runs(args, fragment, tmp_path):
+    a_file = tmp_path / "plain.txt"
+    a_file.write_text("x")
+    bad_yaml = tmp_path / "bad.yaml"
+    bad_yaml.write_text("gear_simulator: [ros__parameters: {severity: 0.5\n")
+    args = [str(bad_yaml) if a == "MALFORMED" else a.replace("FILE", str(a_file))
+            for a in args]
+    r = gear_sim(*args, timeout=120)
+    assert r.returncode == 2, r.stderr
+    lines = [x for x in r.stderr.strip().splitlines() if x.strip()]
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert fragment in lines[0], lines[0]
+    assert "simulating at" not in r.stderr           # nothing ran
+    assert not list(tmp_path.glob("*.mcap"))

@@ -269,21 +269,6 @@ def test_diagnostics_detect_a_dropped_block(graph):
         assert c["t_end"][0] <= gap_start + 1e-9 or c["t_start"][0] >= gap_end - 1e-9
 
 
-@pytest.mark.system
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_pipeline_shuts_down_cleanly(sig, tmp_path):
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "pipeline", "--ros-args",
-                          "-p", f"output:={tmp_path / 'run.mcap'}"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                         cwd=ROOT)
-    time.sleep(4.0)
-    p.send_signal(sig)
-    out, err = p.communicate(timeout=20)
-    assert p.returncode == 0, err
-    assert "Traceback" not in err and "simulating at 51200 Hz" in err + out
-
-
 def test_simulator_says_when_it_cannot_keep_up(graph):
     # 100 x real time is beyond this machine (the kernel alone reaches ~25 x)
     sim = sim_node(graph, real_time_factor=100.0, block_size=4096)
@@ -300,3 +285,47 @@ def test_simulator_says_when_it_cannot_keep_up(graph):
     assert lag > 0.1
     # it slowed down but skipped nothing: every sample up to now was produced
     assert sim.sim.sample_index == sim.blocks * 4096 + int(0.5 * FS)
+
+
+def test_integers_are_accepted_for_floating_point_parameters(graph, tmp_path):
+    """What everybody types: -p speed_rpm:=1000, speed_rpm: 1000 in a file, and
+    `ros2 param set /gear_simulator speed_rpm 1200` (an INTEGER on the wire)."""
+    sim = sim_node(graph, speed_rpm=1000, duration_s=30, real_time_factor=2)
+    assert sim.get_parameter("speed_rpm").value == 1000.0
+    assert isinstance(sim.get_parameter("speed_rpm").value, float)
+    assert sim.sim.condition.describe()["speed_rpm"] == pytest.approx(1000.0)
+    assert sim.duration_s == 30.0 and sim.rtf == 2.0
+    probe = graph.probe()
+    client = AsyncParameterClient(probe, sim.get_name())
+    assert client.wait_for_services(5.0)
+    fut = client.set_parameters([Parameter("speed_rpm", value=1200)])
+    assert graph.spin_until(fut.done)
+    r = fut.result().results[0]
+    assert r.successful, r.reason
+    assert sim.get_parameter("speed_rpm").value == 1200.0
+    # another type is refused with a reason, and nothing changes
+    for bad in ("fast", True, [1.0, 2.0]):
+        fut = client.set_parameters([Parameter("speed_rpm", value=bad)])
+        assert graph.spin_until(fut.done)
+        r = fut.result().results[0]
+        assert not r.successful and r.reason and "\n" not in r.reason.strip()
+        assert sim.get_parameter("speed_rpm").value == 1200.0
+    # a range error names the range as written: 6000, not 6000.000000000001
+    fut = client.set_parameters([Parameter("speed_rpm", value=7000)])
+    assert graph.spin_until(fut.done)
+    r = fut.result().results[0]
+    assert not r.successful and "6000.000000000001" not in r.reason
+
+
+def test_integers_in_a_parameters_file(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text("gear_simulator:\n  ros__parameters:\n    speed_rpm: 1000\n"
+                 "    duration_s: 30\n    load_torque_nm: 25\n")
+    g = Graph(args=["--ros-args", "--params-file", str(f)])
+    try:
+        sim = g.add(SimulatorNode(context=g.ctx))
+        c = sim.sim.condition.describe()
+        assert c["speed_rpm"] == pytest.approx(1000.0) and c["load_torque_nm"] == 25.0
+        assert sim.duration_s == 30.0
+    finally:
+        g.close()

@@ -89,10 +89,14 @@ def declare(node, specs, defaults: dict, values: dict | None = None) -> None:
                 raise ParameterError(s.name, node.get_parameter(s.name).value,
                                      reason.split("is not allowed: ", 1)[-1])
 
-    def integers_to_doubles(params):
-        return [_as_double(p) if p.name in floats or p.name in float_lists else p
-                for p in params]
-    node.add_pre_set_parameters_callback(integers_to_doubles)
+    # rclpy concatenates the lists that all pre-set callbacks return, so a node
+    # must have exactly one: later declarations add their names to it
+    known = getattr(node, "_gear_sim_float_parameters", None)
+    if known is None:
+        known = node._gear_sim_float_parameters = set()
+        node.add_pre_set_parameters_callback(
+            lambda params: [_as_double(p) if p.name in known else p for p in params])
+    known |= floats | float_lists
 
 
 def _is_float_list(spec, defaults, values) -> bool:

@@ -134,7 +134,13 @@ def parse_args(argv):
 def main(argv=None):
     from rclpy.utilities import remove_ros_args
     argv = list(sys.argv if argv is None else argv)
-    args = parse_args(remove_ros_args(argv)[1:])
+    try:
+        own = remove_ros_args(argv)[1:]
+    except Exception as e:      # a missing or malformed --params-file, a bad -p
+        from .runner import _rcl_reason
+        print(f"replay: error: {_rcl_reason(e)}", file=sys.stderr)
+        exit_now(2)
+    args = parse_args(own)
     # rclpy.init reads only the --ros-args part of argv
     code = run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics)],
                argv, prog="replay")

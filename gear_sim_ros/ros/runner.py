@@ -81,13 +81,11 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
 
 
 def _rcl_reason(e: Exception) -> str:
-    """rcl's argument errors are a page of context; keep the sentence that says why."""
-    text = str(e)
-    for line in text.splitlines():
-        if "Couldn't parse params file" in line or "Failed to parse" in line \
-                or "No such file" in line or "Error" in line:
-            return line.strip()
-    return _one_line(e)
+    """rcl's argument errors carry a trail of C source locations; keep what says why."""
+    import re
+    text = " ".join(x.strip() for x in str(e).splitlines() if x.strip())
+    text = re.sub(r",? at /\S+:\d+", "", text)
+    return text.strip(" ,") or type(e).__name__
 
 
 def node_main(name: str, node_factories, argv=None) -> int:
@@ -101,7 +99,11 @@ def node_main(name: str, node_factories, argv=None) -> int:
     """
     argv = list(argv if argv is not None else sys.argv)
     from rclpy.utilities import remove_ros_args
-    own = remove_ros_args(argv)[1:]
+    try:
+        own = remove_ros_args(argv)[1:]
+    except Exception as e:      # a missing or malformed --params-file, a bad -p
+        print(f"{name}: error: {_rcl_reason(e)}", file=sys.stderr)
+        exit_now(2)
     if any(a in ("-h", "--help") for a in own):
         from ..cli import node_help
         print(node_help(name))
