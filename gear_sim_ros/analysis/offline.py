@@ -118,10 +118,10 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
     pinion_hz = results[-1].pinion_hz if results else (monitor.speed_hz or 25.0)
     n_present = sum(sg["samples"] for sg in segments)
     missing = sum(g["missing_samples"] for g in gap_rows)
-    say(f"{n_blocks} blocks, {len(results)} windows, {len(gaps)} gap(s) ({missing} samples "
-        "missing); writing plots")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    say(f"{n_blocks} blocks, {len(results)} windows, {len(gaps)} gap(s) ({missing} samples "
+        "missing); writing plots")
     _write_csv(out / "indicators.csv", results)
     plotted = _plots(out, runs, fs, channel, pinion_hz, teeth[0], results, conditions,
                      gap_rows, hop_s)
