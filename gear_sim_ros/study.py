@@ -230,10 +230,10 @@ def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str, coul: fl
     ax.set(xlabel="position along the path of contact [mm]", ylabel="friction coefficient mu",
            title=f"Figure 2: friction models ({cond.viscosity * 1e3:g} mPa s, "
                  f"{cond.speed * 60 / 2 / math.pi:g} rpm)")
-    ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out / "fig2_friction_coefficient.png", dpi=120)
+    _legend_below(fig, ax)
+    fig.savefig(out / "fig2_friction_coefficient.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
 
     # Figure 4: time signal and spectrum, healthy and 100 %
@@ -253,11 +253,11 @@ def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str, coul: fl
                          ylabel="amplitude [m/s^2]", xlim=(0, 6000), ylim=(1e-5, None))
         for a in axes[row]:
             a.grid(alpha=0.3)
-            a.legend(loc="upper right")
     fig.suptitle("Figure 4: vibration of the pinion bearing (y, line of action), one pinion "
                  "revolution and spectrum of a synchronous record")
     fig.tight_layout()
-    fig.savefig(out / "fig4_time_and_spectrum.png", dpi=120)
+    _legend_below(fig, axes[0, 0], line_width=2.0)
+    fig.savefig(out / "fig4_time_and_spectrum.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
 
     # Figures 5 and 6: grouped bars
@@ -275,10 +275,10 @@ def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str, coul: fl
         vals = {m: [by[(m, s)].lines[ch, h, 1] for s in SEVERITIES] for m in FRICTION_MODELS}
         mesh_hz = g.teeth_pinion * cond.speed / (2 * math.pi)
         bars(axes[h], vals, f"{k} x mesh frequency ({k * mesh_hz:.0f} Hz)", "peak [m/s^2]")
-    axes[0].legend()
     fig.suptitle(f"Figure 5: spectral peaks at the mesh harmonics ({channel})")
     fig.tight_layout()
-    fig.savefig(out / "fig5_mesh_harmonics.png", dpi=120)
+    _legend_below(fig, axes[0])
+    fig.savefig(out / "fig5_mesh_harmonics.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
 
     fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
@@ -289,8 +289,21 @@ def _figures(out: Path, cfg: SimConfig, results, ch: int, channel: str, coul: fl
                     for m in FRICTION_MODELS}
             bars(axes[side, h], vals, f"{name.split()[0]} sideband, harmonic {k}",
                  "peak [m/s^2]")
-    axes[0, 0].legend()
     fig.suptitle(f"Figure 6: sidebands k f_m -/+ f_r around the mesh harmonics ({channel})")
     fig.tight_layout()
-    fig.savefig(out / "fig6_sidebands.png", dpi=120)
+    _legend_below(fig, axes[0, 0])
+    fig.savefig(out / "fig6_sidebands.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
+
+
+def _legend_below(fig, ax, line_width=None):
+    """One legend for the whole figure, under it: inside an axes a legend hides
+    whatever data fall behind it, and where that is depends on the channel and
+    the model. Save with ``bbox_inches="tight"`` to keep it in the image."""
+    handles, labels = ax.get_legend_handles_labels()
+    leg = fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                     ncol=len(labels), frameon=False)
+    if line_width:
+        # the plots' hairlines are too thin to tell the colours apart in a legend
+        for h in leg.legend_handles:
+            h.set_linewidth(line_width)

@@ -69,3 +69,13 @@ def test_cli_help_and_bad_config(tmp_path):
     assert len(r.stderr.strip().splitlines()) == 1
     r = run("study", "--config", str(tmp_path / "missing.yaml"))
     assert r.returncode == 2 and "no such parameters file" in r.stderr
+
+
+@pytest.mark.parametrize("kw,fragment", [({"channel": "foo"}, "channel = 'foo'"),
+                                         ({"settle_s": -1.0}, "settle_s = -1.0"),
+                                         ({"settle_s": float("nan")}, "settle_s = nan")])
+def test_study_checks_its_arguments_before_creating_the_folder(tmp_path, cfg, kw, fragment):
+    from gear_sim_ros.errors import ParameterError
+    with pytest.raises(ParameterError, match=fragment):
+        run_study(tmp_path / "o", cfg, **kw)
+    assert not (tmp_path / "o").exists()
