@@ -44,6 +44,8 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob("config/*.yaml")),
+        # ros2 launch gear_sim_ros pipeline.launch.py (needs a full ROS install)
+        ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
     ],
     # numba: the compiled integrator kernel; matplotlib: the study's figures;
     # PyYAML: the parameters file; mcap (+ its ROS 2 decoder): recordings

@@ -1,0 +1,72 @@
+"""The monitoring pipeline as three processes: simulator, diagnostics, recorder.
+
+For a full ROS 2 install (``launch`` and ``launch_ros`` are not on PyPI)::
+
+    ros2 launch gear_sim_ros pipeline.launch.py output:=run.mcap duration_s:=30.0 \\
+        scenario_file:=/path/to/demo_scenario.yaml
+
+The same nodes as ``ros2 run gear_sim_ros pipeline``, each in its own process
+and talking over DDS; the one-process pipeline hands the blocks over directly
+and is the one measured lossless. The simulator holds its stream until the
+diagnostics and the recorder have subscribed, and when it stops (``duration_s``
+reached) the launch shuts the other two down after a short grace period, so the
+recorder takes what is still in flight and finishes its file.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, Shutdown, TimerAction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+PACKAGE = "gear_sim_ros"
+#: wall seconds the diagnostics and recorder keep running after the simulator stops
+GRACE_S = 2.0
+
+
+def generate_launch_description():
+    default_params = os.path.join(get_package_share_directory(PACKAGE), "config",
+                                  "gear_sim.yaml")
+    params_file = LaunchConfiguration("params_file")
+    # strings stay strings (an empty one would read as YAML null), the duration a float
+    output = ParameterValue(LaunchConfiguration("output"), value_type=str)
+    scenario_file = ParameterValue(LaunchConfiguration("scenario_file"), value_type=str)
+    duration_s = ParameterValue(LaunchConfiguration("duration_s"), value_type=float)
+    return LaunchDescription([
+        DeclareLaunchArgument(
+            "params_file", default_value=default_params,
+            description="ROS parameters file (node sections gear_simulator, gear_diagnostics, "
+                        "gear_recorder); default: the package's config/gear_sim.yaml"),
+        DeclareLaunchArgument(
+            "output", default_value="",
+            description="the recorder's MCAP file (empty: gear_sim_<date>_<time>.mcap in the "
+                        "working directory)"),
+        DeclareLaunchArgument(
+            "duration_s", default_value="0.0",
+            description="simulated seconds to stream, then everything stops (0: until Ctrl-C)"),
+        DeclareLaunchArgument(
+            "scenario_file", default_value="",
+            description="YAML file of scheduled condition changes (empty: none)"),
+        Node(
+            package=PACKAGE, executable="simulator", name="gear_simulator",
+            parameters=[params_file, {
+                "duration_s": duration_s,
+                "scenario_file": scenario_file,
+                # hold the stream until the diagnostics and the recorder subscribe
+                "wait_for_subscribers": 2,
+            }],
+            output="screen",
+            on_exit=[TimerAction(period=GRACE_S, actions=[
+                Shutdown(reason="the simulator stopped")])]),
+        Node(
+            package=PACKAGE, executable="diagnostics", name="gear_diagnostics",
+            parameters=[params_file],
+            output="screen"),
+        Node(
+            package=PACKAGE, executable="recorder", name="gear_recorder",
+            parameters=[params_file, {"output": output}],
+            output="screen"),
+    ])
