@@ -163,11 +163,15 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
         # rate 1 replays at the pace the live diagnostics node saw
         replay = ReplayNode(str(recording), rate=1.0,
                             topic_names=["/gearbox/vibration", "/gearbox/condition"],
-                            context=ctx)
+                            context=ctx, shutdown_when_done=False)
         nodes.append(replay)
         ex.add_node(replay)
         end = time.monotonic() + 60
         while not replay.done and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.01)
+        # the tail: until the diagnostics have acknowledged every block
+        end = time.monotonic() + 30
+        while replay.flow.behind()[1] and time.monotonic() < end:
             ex.spin_once(timeout_sec=0.01)
         for _ in range(50):
             ex.spin_once(timeout_sec=0.01)
@@ -180,7 +184,8 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
             for c in (read_columns(m) for *_x, m in
                       iter_messages(recording, ["/gearbox/indicators"]))}
     assert replay.published >= SECONDS * FS / 512
-    assert len(got) >= 0.9 * len(live)
+    # flow control: the replayed diagnostics saw every block, so every live window
+    assert len(got) == len(live)
     matched = 0
     for row in got:
         t = round(float(row["t_start"][0]), 6)
@@ -188,7 +193,7 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
             matched += 1
             for key in ("pinion_y.ser_1", "pinion_y.fm4", "gear_x.rms"):
                 assert row[key][0] == pytest.approx(live[t][key][0], rel=1e-9), key
-    assert matched >= 0.9 * len(live)
+    assert matched == len(live)
 
 
 def test_sigterm_and_ctrl_c_finish_the_file(tmp_path):

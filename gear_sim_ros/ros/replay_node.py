@@ -12,6 +12,7 @@ then runs on the recording as it did on the live simulator.
 from __future__ import annotations
 
 import argparse
+import struct
 import sys
 import time
 
@@ -23,8 +24,20 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from ..recording.errors import RecordingError
 from ..recording.reader import topics as recording_topics
+from .flow import FlowProducer
 from .messages import message_class
+from .qos import STREAM_DEPTH
 from .runner import exit_now, run
+
+
+def _cdr_stamp_ns(data: bytes) -> int | None:
+    """``header.stamp`` of a serialised message that starts with a std_msgs/Header
+    (CDR: 4-byte encapsulation, then int32 sec, uint32 nanosec)."""
+    if len(data) < 12:
+        return None
+    order = "<" if data[1] & 1 else ">"
+    sec, nsec = struct.unpack_from(order + "iI", data, 4)
+    return sec * 1_000_000_000 + nsec
 
 
 def qos_from_metadata(text: str) -> QoSProfile:
@@ -34,8 +47,11 @@ def qos_from_metadata(text: str) -> QoSProfile:
         prof = {}
     rel = str(prof.get("reliability", "reliable")).lower()
     dur = str(prof.get("durability", "volatile")).lower()
+    # at least the simulator's stream depth: flow-controlled consumers never fall
+    # that far behind, and the others get the margin a live stream gives them
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=max(int(prof.get("depth", 10) or 10), 10),
+        history=HistoryPolicy.KEEP_LAST,
+        depth=max(int(prof.get("depth", 10) or 10), 10, STREAM_DEPTH),
         reliability=ReliabilityPolicy.BEST_EFFORT if rel in ("best_effort", "2")
         else ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if dur in ("transient_local", "1")
@@ -44,8 +60,11 @@ def qos_from_metadata(text: str) -> QoSProfile:
 
 class ReplayNode(Node):
     def __init__(self, path, rate=1.0, start_s=0.0, loop=False, topic_names=None,
-                 name="gear_replay", **kwargs):
+                 name="gear_replay", shutdown_when_done=True, **kwargs):
+        """``shutdown_when_done``: end the process's ROS context once every message is
+        out and acknowledged (the ``replay`` executable); False leaves it to the caller."""
         super().__init__(name, **kwargs)
+        self.shutdown_when_done = shutdown_when_done
         if not rate > 0:
             raise RecordingError(f"rate = {rate!r} is not allowed: must be > 0")
         if start_s < 0:
@@ -65,6 +84,13 @@ class ReplayNode(Node):
         self.loops = 0
         self._file = None
         self._iter = None
+        # consumers that acknowledge the vibration blocks (our diagnostics and
+        # recorder, a user's detector) hold the replay back instead of losing data
+        vib = [t for t in self.topic_names if t.rstrip("/").endswith("gearbox/vibration")]
+        self.vib_topic = vib[0] if vib else None
+        self.flow = FlowProducer(self, self.vib_topic) if self.vib_topic else None
+        self._held_since = None
+        self.held_s = 0.0
         self._open()
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.timer = self.create_timer(0.002, self._tick, clock=self.steady)
@@ -103,7 +129,21 @@ class ReplayNode(Node):
             due = self._wall0 + (message.log_time - self._t0) / 1e9 / self.rate
             if due > now:
                 return
+            is_block = channel.topic == self.vib_topic
+            if is_block and not self.flow.may_send():
+                if self._held_since is None:
+                    self._held_since = now
+                return
+            if self._held_since is not None:
+                # keep the recording's own pace after a hold: shift the schedule
+                self._wall0 += now - self._held_since
+                self.held_s += now - self._held_since
+                self._held_since = None
             self._publisher(schema, channel).publish(bytes(message.data))
+            if is_block:
+                stamp = _cdr_stamp_ns(message.data)
+                if stamp is not None:
+                    self.flow.sent(stamp)
             self.published += 1
             self._next = next(self._iter, None)
         if self.loop:
@@ -111,8 +151,19 @@ class ReplayNode(Node):
             self._open()
         elif not self.done:
             self.done = True
-            self.get_logger().info(f"replay finished: {self.published} messages")
-            self.create_timer(0.5, lambda: self.context.try_shutdown(), clock=self.steady)
+            self.get_logger().info(
+                f"replay finished: {self.published} messages"
+                + (f"; held back by consumers for {self.held_s:.1f} s" if self.held_s else ""))
+            if not self.shutdown_when_done:
+                return
+            # consumers in other processes get up to 5 s to acknowledge the tail
+            deadline = time.monotonic() + 5.0
+
+            def maybe_stop():
+                behind = self.flow.behind()[1] if self.flow else 0
+                if behind == 0 or time.monotonic() > deadline:
+                    self.context.try_shutdown()
+            self.create_timer(0.1, maybe_stop, clock=self.steady)
 
     def close(self):
         if self._file:
