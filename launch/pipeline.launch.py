@@ -6,11 +6,13 @@ For a full ROS 2 install (``launch`` and ``launch_ros`` are not on PyPI)::
         scenario_file:=/path/to/demo_scenario.yaml
 
 The same nodes as ``ros2 run gear_sim_ros pipeline``, each in its own process
-and talking over DDS; the one-process pipeline hands the blocks over directly
-and is the one measured lossless. The simulator holds its stream until the
-diagnostics and the recorder have subscribed, and when it stops (``duration_s``
-reached) the launch shuts the other two down after a short grace period, so the
-recorder takes what is still in flight and finishes its file.
+and talking over DDS (the diagnostics and the recorder acknowledge the blocks
+they have taken, which holds the simulator back when they fall behind). The
+simulator holds its stream until both have subscribed; when it stops
+(``duration_s`` reached, after its consumers have taken the last block) the
+launch shuts the other two down after a short grace period, in which the
+recorder takes what is still in flight on the other topics and finishes its
+file.
 """
 
 import os
