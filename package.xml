@@ -22,10 +22,12 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- the compiled integrator kernel; on PyPI as numba (see README, "Dependencies") -->
-  <exec_depend>python3-numba</exec_depend>
-  <!-- recordings: the PyPI packages mcap and mcap-ros2-support, which have no
-       rosdep key we could confirm; setup.py installs them with pip -->
+  <!-- Not declared here, from pip after rosdep (see README): numba (the compiled
+       integrator kernel), mcap and mcap-ros2-support (recordings). rosdep has no key
+       for the mcap packages, and its python3-numba key resolves on Debian and on
+       Ubuntu bionic and focal only: on Jazzy's Ubuntu 24.04 it would stop
+       `rosdep install` for the whole workspace. colcon build does not install
+       setup.py's install_requires. -->
 
   <test_depend>python3-pytest</test_depend>
   <!-- also from pip for the tests: rosbags (an independent MCAP reader) and colcon -->
