@@ -19,7 +19,8 @@ from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from sensor_msgs.msg import PointCloud2  # noqa: E402
 
 from gear_sim_ros.ros.diagnostics_node import DiagnosticsNode  # noqa: E402
-from gear_sim_ros.ros.simulator_node import LATCHED_QOS, STREAM_QOS, SimulatorNode  # noqa: E402
+from gear_sim_ros.ros.qos import CONDITION_QOS, STREAM_QOS  # noqa: E402
+from gear_sim_ros.ros.simulator_node import SimulatorNode  # noqa: E402
 from gear_sim_ros.table import GapDetector, read_columns, stamp_to_ns  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -104,7 +105,7 @@ def test_parameter_change_takes_effect_within_one_block(graph):
     probe = graph.probe()
     vib, cond = [], []
     collect(probe, "gearbox/vibration", STREAM_QOS, vib)
-    collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+    collect(probe, "gearbox/condition", CONDITION_QOS, cond)
     assert graph.spin_until(lambda: len(vib) >= 10 and cond)
     assert read_columns(cond[0])["severity"][0] == 0.0
     client = AsyncParameterClient(probe, sim.get_name())
@@ -131,7 +132,7 @@ def test_invalid_change_is_rejected_and_nothing_changes(graph):
     sim = sim_node(graph, real_time_factor=2.0)
     probe = graph.probe()
     cond = []
-    collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+    collect(probe, "gearbox/condition", CONDITION_QOS, cond)
     assert graph.spin_until(lambda: len(cond) >= 1)
     client = AsyncParameterClient(probe, sim.get_name())
     assert client.wait_for_services(5.0)
@@ -159,7 +160,7 @@ def test_node_starts_from_a_parameters_file(tmp_path):
         sim = g.add(SimulatorNode(context=g.ctx))
         probe = g.probe()
         cond, vib = [], []
-        collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+        collect(probe, "gearbox/condition", CONDITION_QOS, cond)
         collect(probe, "gearbox/vibration", STREAM_QOS, vib)
         assert g.spin_until(lambda: cond and len(vib) >= 3)
         c = read_columns(cond[0])
@@ -177,7 +178,7 @@ def test_scenario_changes_at_the_exact_sample(graph, tmp_path):
     sim_node(graph, real_time_factor=2.0, scenario_file=str(f), settle_s=0.0)
     probe = graph.probe()
     cond = []
-    collect(probe, "gearbox/condition", LATCHED_QOS, cond)
+    collect(probe, "gearbox/condition", CONDITION_QOS, cond)
     assert graph.spin_until(lambda: len(cond) >= 2)
     c = read_columns(cond[1])
     assert int(c["sample_index"][0]) == int(np.ceil(0.0301 * FS))

@@ -36,7 +36,7 @@ from .bus import TeePublisher
 from .flow import FlowConsumer
 from .messages import diagnostic_array, status, table_msg
 from .params import declare
-from .qos import EVENTS_QOS, LATCHED_QOS, STREAM_QOS
+from .qos import CONDITION_QOS, EVENTS_QOS, STREAM_QOS
 from .runner import node_main
 
 
@@ -71,7 +71,7 @@ class DiagnosticsNode(Node):
             bus.subscribe(cond, lambda m, _pub: self._on_condition(m))
         else:
             self.create_subscription(PointCloud2, vib, self._on_block, STREAM_QOS)
-            self.create_subscription(PointCloud2, cond, self._on_condition, LATCHED_QOS)
+            self.create_subscription(PointCloud2, cond, self._on_condition, CONDITION_QOS)
             # the simulator (or a replay) waits for this node instead of overrunning it
             self.flow = FlowConsumer(self, vib)
         self.pub_diag = TeePublisher(self, DiagnosticArray, "/diagnostics", EVENTS_QOS, bus)

@@ -50,6 +50,43 @@ def table_msg(columns: dict, stamp_ns: int, frame_id: str) -> PointCloud2:
     return msg
 
 
+class FloatTable:
+    """Table-convention messages of a fixed list of float32 columns: the fast path
+    of the sample streams. The fields are built once, and a block is packed by
+    one copy of a row-major float32 array (per block, this was a third of the
+    simulator node's cost outside the integrator)."""
+
+    def __init__(self, names):
+        self.names = tuple(names)
+        self.fields = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1)
+                       for i, n in enumerate(self.names)]
+        self.step = 4 * len(self.names)
+
+    def empty(self, rows: int) -> np.ndarray:
+        """A (rows, columns) little-endian float32 array to fill, column k = names[k]."""
+        return np.empty((rows, len(self.names)), dtype="<f4")
+
+    def message(self, rows: np.ndarray, stamp_ns: int, frame_id: str) -> PointCloud2:
+        if rows.dtype != np.dtype("<f4") or rows.ndim != 2 or \
+                rows.shape[1] != len(self.names) or not rows.flags.c_contiguous:
+            raise ValueError(f"need a C-contiguous (n, {len(self.names)}) <f4 array, got "
+                             f"{rows.dtype} {rows.shape}")
+        msg = PointCloud2()
+        msg.header.stamp = time_msg(stamp_ns)
+        msg.header.frame_id = frame_id
+        msg.height = 1
+        msg.width = rows.shape[0]
+        msg.fields = self.fields
+        msg.is_bigendian = False
+        msg.point_step = self.step
+        msg.row_step = self.step * rows.shape[0]
+        data = array.array("B")
+        data.frombytes(rows.reshape(-1).view(np.uint8))
+        msg.data = data
+        msg.is_dense = True
+        return msg
+
+
 def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
                       coulomb_mu_used: float) -> dict:
     """One-row table of an operating condition (the ground-truth labels).

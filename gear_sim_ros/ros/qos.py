@@ -24,7 +24,13 @@ STREAM_DEPTH = 200
 STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
-#: latched one-row tables (condition, end of stream): a late subscriber gets the last
+#: the operating condition, latched with its history: several changes can go out
+#: in one burst of blocks, and with depth 1 a reader would only get the last of
+#: them (a label lost); a late subscriber gets the changes so far, in order
+CONDITION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: latched one-row tables (end of stream): a late subscriber gets the last
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)

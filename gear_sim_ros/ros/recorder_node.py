@@ -31,14 +31,14 @@ from .bus import TeePublisher
 from .flow import FlowConsumer
 from .messages import diagnostic_array, message_class, status
 from .params import declare
-from .qos import CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
+from .qos import CONDITION_QOS, CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import node_main
 
 #: message class and subscription QoS of the topics the recorder knows
 KNOWN = {
     "gearbox/vibration": (PointCloud2, STREAM_QOS),
     "gearbox/ground_truth": (PointCloud2, STREAM_QOS),
-    "gearbox/condition": (PointCloud2, LATCHED_QOS),
+    "gearbox/condition": (PointCloud2, CONDITION_QOS),
     "gearbox/stream_end": (PointCloud2, LATCHED_QOS),
     "gearbox/indicators": (PointCloud2, EVENTS_QOS),
     "/diagnostics": (DiagnosticArray, EVENTS_QOS),

@@ -41,13 +41,19 @@ from ..stream import VibrationStream
 from ..table import stamp_ns
 from .bus import TeePublisher
 from .flow import FlowProducer
-from .messages import condition_columns, diagnostic_array, status, table_msg, time_msg
+from .messages import FloatTable, condition_columns, diagnostic_array, status, table_msg, \
+    time_msg
 from .params import declare
-from .qos import CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
+from .qos import CONDITION_QOS, CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import node_main
 
 TRUTH = ("pinion_speed", "gear_speed", "mesh_force", "transmission_error", "mesh_stiffness",
          "friction_force")
+VIBRATION = FloatTable((*ACC_COLUMNS, "pinion_angle", "gear_angle"))
+TRUTH_TABLE = FloatTable(TRUTH)
+#: shortest timer period at real time (a 512-sample block lasts 10 ms, so the
+#: default stream goes out in bursts of 5 blocks, as DAQ drivers deliver theirs)
+TICK_MIN_S = 0.05
 #: wall time one timer callback may spend producing blocks before it lets the
 #: executor serve the other callbacks (parameter services, diagnostics)
 TICK_BUDGET_S = 0.05
@@ -103,7 +109,7 @@ class SimulatorNode(Node):
         pub = lambda cls, topic, qos: TeePublisher(self, cls, topic, qos, bus)  # noqa: E731
         self.pub_vib = pub(PointCloud2, "gearbox/vibration", STREAM_QOS)
         self.pub_truth = pub(PointCloud2, "gearbox/ground_truth", STREAM_QOS)
-        self.pub_cond = pub(PointCloud2, "gearbox/condition", LATCHED_QOS)
+        self.pub_cond = pub(PointCloud2, "gearbox/condition", CONDITION_QOS)
         self.pub_end = pub(PointCloud2, "gearbox/stream_end", LATCHED_QOS)
         self.pub_clock = pub(ClockMsg, "/clock", CLOCK_QOS)
         self.pub_diag = pub(DiagnosticArray, "/diagnostics", EVENTS_QOS)
@@ -173,10 +179,12 @@ class SimulatorNode(Node):
 
     # --- streaming -------------------------------------------------------------
     def _period(self) -> float:
-        """Timer period: one block of wall time, at least 2 ms (1 ms as fast as possible)."""
+        """Timer period: one block of wall time, but at least TICK_MIN_S (1 ms as fast
+        as possible). Each wake of rclpy's executor costs about as much as packing and
+        publishing a block, so short blocks go out two or more per tick."""
         if not self.rtf:
             return 0.001
-        return max(self.block_size / self.fs / self.rtf, 0.002)
+        return max(self.block_size / self.fs / self.rtf, TICK_MIN_S)
 
     def _reanchor(self):
         self._anchor_wall = time.monotonic()
@@ -211,6 +219,7 @@ class SimulatorNode(Node):
             self._reanchor()
         budget_end = time.monotonic() + TICK_BUDGET_S
         self._held_by = None
+        sent = 0
         while True:
             if self._end_index is not None and self.sim.sample_index >= self._end_index:
                 self._finish()
@@ -224,8 +233,14 @@ class SimulatorNode(Node):
             if self._end_index is not None:
                 n = min(n, self._end_index - self.sim.sample_index)
             self.publish_block(n)
+            sent += 1
             if time.monotonic() >= budget_end:
                 break
+        if sent:
+            # once per tick, not per block: sim-time users need no more, and it is
+            # one publish less per block
+            self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
+                                                                     self.fs))))
         lag_s = (self._due_index() - self.sim.sample_index) / self.fs
         self.max_lag_s = max(self.max_lag_s, lag_s)
         if self.rtf and lag_s > max(4 * self.block_size / self.fs, 0.1):
@@ -245,6 +260,8 @@ class SimulatorNode(Node):
 
     def _finish(self):
         self.finished = True
+        self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
+                                                                 self.fs))))
         self.announce_end()
         self.get_logger().info(self.summary() + "; duration_s reached, shutting down")
         # consumers in other processes get up to 5 s to acknowledge the tail
@@ -294,16 +311,17 @@ class SimulatorNode(Node):
         for index, cond in sb.changes:
             cols = condition_columns(cond, index, self.fs, self.sim.table.coulomb_mu)
             self.pub_cond.publish(table_msg(cols, stamp_ns(index, self.fs), self.frame_id))
-        cols = {name: b.acc[:, i].astype(np.float32) for i, name in enumerate(ACC_COLUMNS)}
-        cols["pinion_angle"] = b.column("pinion_angle").astype(np.float32)
-        cols["gear_angle"] = b.column("gear_angle").astype(np.float32)
-        self.pub_vib.publish(table_msg(cols, t_ns, self.frame_id))
+        vib = VIBRATION.empty(b.n)
+        vib[:, :6] = b.acc
+        vib[:, 6] = b.column("pinion_angle")
+        vib[:, 7] = b.column("gear_angle")
+        self.pub_vib.publish(VIBRATION.message(vib, t_ns, self.frame_id))
         self.flow.sent(t_ns)
         if self.publish_truth:
-            truth = {k: b.column(k).astype(np.float32) for k in TRUTH}
-            self.pub_truth.publish(table_msg(truth, t_ns, self.frame_id))
-        self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
-                                                                 self.fs))))
+            truth = TRUTH_TABLE.empty(b.n)
+            for k, name in enumerate(TRUTH):
+                truth[:, k] = b.column(name)
+            self.pub_truth.publish(TRUTH_TABLE.message(truth, t_ns, self.frame_id))
         self.blocks += 1
 
     # --- diagnostics -------------------------------------------------------------
