@@ -187,7 +187,10 @@ def run_node_benchmark(seconds: float = 20.0):
     print(f"  node process CPU           : {share * 100:6.1f} % of one core  (target < 25 %)"
           f" -> {'met' if share < 0.25 else 'NOT met'}")
     print(f"  bare integration, same data: {bare * 100:6.1f} % of one core")
-    print(f"  ratio node / bare          : {share / bare:6.2f}  (messages, DDS, timers)")
+    print(f"  ratio node / bare          : {share / bare:6.2f}  (messages, DDS, timers; "
+          f"target <= 2 -> {'met' if share / bare <= 2 else 'NOT met'})")
+    per_s = cfg.params.sample_rate / 512
+    print(f"  beyond the integration     : {(share - bare) / per_s * 1e6:6.0f} us per block")
     if "simulating" not in line:
         print(f"  (node said: {line.strip()})")
 
@@ -225,7 +228,8 @@ def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20):
     print(f"  all indicators (spectral + TSA metrics): {per * 1e3:7.2f} ms = "
           f"{per / window_s * 100:.2f} % of the window (target < 2 %) -> "
           f"{'met' if per / window_s < 0.02 else 'NOT met'}")
-    print(f"  baseline: one bare rfft of the window  : {fft * 1e3:7.2f} ms; ratio {per / fft:.1f}")
+    print(f"  baseline: one bare rfft of the window  : {fft * 1e3:7.2f} ms; ratio {per / fft:.1f} "
+          f"(target <= 3 -> {'met' if per / fft <= 3 else 'NOT met'})")
 
 
 def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
@@ -271,6 +275,111 @@ def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
           f"{drift_ns / 1e9 * fs / block:+.3f} blocks (target < 1) -> "
           f"{'met' if abs(drift_ns) < block / fs * 1e9 else 'NOT met'}")
     print(f"  wall time       : {wall:.1f} s (start-up and settling included)")
+    if out is None:
+        import shutil
+        shutil.rmtree(os.path.dirname(path), ignore_errors=True)
+
+
+def _bare_block_s(block: int = 512, blocks: int = 600) -> float:
+    """CPU seconds of the bare integration (today's kernel) per block, this process."""
+    cfg = load_config()
+    sim = GearboxSimulator(cfg.params, cfg.condition)
+    sim.advance(2000)
+    c = time.process_time()
+    for _ in range(blocks):
+        sim.advance(block)
+    return (time.process_time() - c) / blocks
+
+
+def _parse_summary(stderr: str) -> dict:
+    """The simulator's and the recorder's final lines, as numbers."""
+    import re
+    out = {}
+    m = re.search(r"streamed (\d+) blocks \(([\d.]+) s\) in ([\d.]+) s of wall time: "
+                  r"([\d.]+) x real time.*?process CPU ([\d.]+) %", stderr)
+    if m:
+        out.update(blocks=int(m[1]), stream_s=float(m[2]), wall_s=float(m[3]),
+                   rtf=float(m[4]), cpu=float(m[5]) / 100)
+    m = re.search(r"recorder: (\d+) blocks, (\d+) gap\(s\) \((\d+) samples missing\)", stderr)
+    if m:
+        out.update(recorded=int(m[1]), gaps=int(m[2]), missing=int(m[3]))
+    return out
+
+
+def run_overload_benchmark(seconds: float = 30.0):
+    """The pipeline (simulator, diagnostics, recorder in one process) for ``seconds`` of
+    stream: at 1 x on a quiet machine (its cost against the bare integration), at 1 x
+    with two busy processes beside it, and at real_time_factor 3, 10 and 0.
+
+    For each: blocks in the file (counted and checked from the stamps, not taken from
+    the node's word) against blocks published, the achieved real-time factor, and the
+    process CPU while streaming (from the simulator's final line).
+    """
+    import os
+    import shutil
+    import subprocess
+    import sys
+    import tempfile
+    from .recording.reader import iter_messages
+    from .table import GapDetector, stamp_to_ns
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    fs, block = 51200.0, 512
+    bare = _bare_block_s(block)
+    bare_share = bare * fs / block
+    print(f"pipeline for {seconds:g} s of stream, 512-sample blocks, 1 s windows every 0.5 s, "
+          "zstd; bare integration (RK4 x4) here: "
+          f"{bare * 1e6:.0f} us per block = {bare_share * 100:.1f} % of a core at 1 x")
+    print(f"  {'setting':<30} {'recorded / published':>21} {'gaps':>5} {'achieved':>9} "
+          f"{'CPU':>7} {'CPU / bare':>10}")
+    settings = [("1 x, quiet", 1.0, 0), ("1 x, two busy processes beside", 1.0, 2),
+                ("real_time_factor 3", 3.0, 0), ("real_time_factor 10", 10.0, 0),
+                ("real_time_factor 0 (max)", 0.0, 0)]
+    d = tempfile.mkdtemp(prefix="gear_overload_")
+    all_ok = True
+    cost = None
+    try:
+        for label, rtf, busy in settings:
+            hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"])
+                    for _ in range(busy)]
+            out = os.path.join(d, "run.mcap")
+            try:
+                r = subprocess.run([sys.executable, "-m", "gear_sim_ros.cli", "pipeline",
+                                    "--ros-args", "-p", f"duration_s:={seconds}", "-p",
+                                    f"real_time_factor:={rtf}", "-p", f"output:={out}", "-p",
+                                    "overwrite:=true"], env=env, capture_output=True, text=True)
+            finally:
+                for h in hogs:
+                    h.kill()
+                    h.wait()
+            s = _parse_summary(r.stderr)
+            gd = GapDetector(fs)
+            n = 0
+            for _t, _ty, _l, _p, msg in iter_messages(out, ["/gearbox/vibration"]):
+                gd.check(stamp_to_ns(msg.header.stamp), msg.width)
+                n += 1
+            published = s.get("blocks", -1)
+            ok = r.returncode == 0 and n == published and gd.gaps == 0
+            all_ok &= ok
+            per_s = s.get("rtf", float("nan")) * fs / block
+            ratio = s.get("cpu", float("nan")) / (bare * per_s)
+            if rtf == 1.0 and not busy:
+                cost = (s.get("cpu", float("nan")), ratio, per_s)
+            print(f"  {label:<30} {n:>10} / {published:<10} {gd.gaps:>5} "
+                  f"{s.get('rtf', float('nan')):>8.2f}x {s.get('cpu', float('nan')) * 100:>6.1f}% "
+                  f"{ratio:>10.2f}" + ("" if ok else f"   <- exit {r.returncode}"))
+            os.remove(out)
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+    print(f"  every block recorded with no gap in every setting: {'yes' if all_ok else 'NO'}")
+    if cost:
+        cpu, ratio, per_s = cost
+        overhead_us = (cpu / per_s - bare) * 1e6
+        print(f"  pipeline at 1 x: {ratio:.2f} x the bare integration (target <= 3) -> "
+              f"{'met' if ratio <= 3 else 'NOT met'}; {overhead_us:.0f} us per block beyond "
+              "the integration (messages, diagnostics, recording, executor)")
+    print("  (CPU / bare: the process's CPU while streaming over the bare integration of the "
+          "same blocks; with the machine busy both are inflated)")
 
 
 if __name__ == "__main__":

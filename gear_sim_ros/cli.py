@@ -31,7 +31,7 @@ def _study_parser(p: argparse.ArgumentParser):
 
 def _bench_parser(p: argparse.ArgumentParser):
     p.add_argument("what", nargs="?", default="integrator",
-                   choices=("integrator", "node", "diagnostics", "recording", "all"),
+                   choices=("integrator", "node", "diagnostics", "recording", "overload", "all"),
                    help="what to benchmark (default: %(default)s)")
     p.add_argument("--config", metavar="FILE", help="parameters file")
     p.add_argument("--seconds", type=float, default=10.0, metavar="S",
@@ -174,6 +174,8 @@ def _run_bench(args) -> int:
         bench.run_node_benchmark(seconds=5.0 if args.quick else 20.0)
     if args.what in ("recording", "all"):
         bench.run_recording_benchmark(seconds=30.0 if args.quick else 600.0)
+    if args.what in ("overload", "all"):
+        bench.run_overload_benchmark(seconds=10.0 if args.quick else 30.0)
     return 0
 
 
@@ -187,7 +189,8 @@ COMMANDS = {
               _study_parser, _run_study),
     "bench": ("benchmarks: integrator against scipy's solve_ivp with convergence figures; "
               "diagnostics cost per window; simulator node CPU share at real time; "
-              "ten minutes of recording (blocks lost, drift)",
+              "ten minutes of recording (blocks lost, drift); the pipeline overloaded "
+              "(1 x beside two busy processes, 3 x, 10 x, as fast as possible)",
               _bench_parser, _run_bench),
 }
 

@@ -133,3 +133,28 @@ def test_indicators_rise_from_healthy_to_broken_on_the_simulator(cfg):
     for name in ("ser_1", "ser_2", "si_2", "fm4", "fm0", "energy_ratio", "kurtosis",
                  "crest_factor"):
         assert out[1.0][name][y] > 1.3 * out[0.0][name][y], name
+
+
+@pytest.mark.parametrize("win", ["hann", "rect", "flattop"])
+@pytest.mark.parametrize("synchronous", [False, True])
+def test_fast_engine_equals_the_reference_formulation(win, synchronous):
+    """The shortcuts (one rect rfft read through the window, compiled moments and
+    TSA) give what the full windowed spectrum, interpolated peaks one at a time,
+    np.unwrap and np.interp give, on a broken-tooth window with noise."""
+    from gear_sim_ros.analysis.indicators import GearSpec, IndicatorEngine
+    from gear_sim_ros.config import load_config
+    from gear_sim_ros.physics.simulator import GearboxSimulator
+    cfg = load_config()
+    fs = cfg.params.sample_rate
+    sim = GearboxSimulator(cfg.params, cfg.condition.with_(severity=0.5, sensor_noise=0.3))
+    sim.advance(int(0.2 * fs))
+    n = 96256 if synchronous else 51200        # 1.88 s: whole turns of both shafts
+    b = sim.advance(n)
+    x, angle = b.acc.T, b.column("pinion_angle")
+    eng = IndicatorEngine(GearSpec(58, 47), n_harmonics=3, n_sidebands=6, window=win)
+    for _ in range(2):                         # twice: the NA4 history too
+        fast = eng.compute(x, fs, 25.0, angle, synchronous=synchronous)
+        ref = eng.compute_reference(x, fs, 25.0, angle, synchronous=synchronous)
+    assert set(fast) == set(ref)
+    for k in ref:
+        np.testing.assert_allclose(fast[k], ref[k], rtol=1e-9, atol=1e-12, err_msg=k)

@@ -110,8 +110,9 @@ def tsa(x, angle, points_per_rev: int = 1024):
     return avg.reshape(x.shape[:-1] + (points_per_rev,)), revs
 
 
-def _orders_removed(avg, keep_mask):
-    spec = np.fft.rfft(avg, axis=-1)
+def _orders_removed(avg, keep_mask, spec=None):
+    """``avg`` with only the orders of ``keep_mask``; ``spec``: its rfft, if known."""
+    spec = np.fft.rfft(avg, axis=-1) if spec is None else spec.copy()
     spec[..., ~keep_mask] = 0.0
     return np.fft.irfft(spec, avg.shape[-1], axis=-1)
 
@@ -125,23 +126,34 @@ def tsa_metrics(avg, z1: int, n_harmonics: int = 3, history: "NA4History | None"
     shaft = (orders >= 1) & (orders <= 2)        # shaft orders 1, 2
     regular = mesh | shaft | (first_sb & (orders < z1 * (n_harmonics + 1)))
     # keep everything but the regular components -> difference signal
-    difference = _orders_removed(avg, ~regular & (orders > 0))
-    residual = _orders_removed(avg, ~(mesh | shaft) & (orders > 0))
-    regular_sig = _orders_removed(avg, mesh | first_sb)
-    spec_amp = np.abs(np.fft.rfft(avg, axis=-1)) * 2 / n
+    spec = np.fft.rfft(avg, axis=-1)
+    difference = _orders_removed(avg, ~regular & (orders > 0), spec)
+    residual = _orders_removed(avg, ~(mesh | shaft) & (orders > 0), spec)
+    regular_sig = _orders_removed(avg, mesh | first_sb, spec)
+    spec_amp = np.abs(spec) * 2 / n
     mesh_sum = spec_amp[..., mesh][..., :n_harmonics].sum(axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         out = {
             "fm0": np.ptp(avg, axis=-1) / mesh_sum,
-            "fm4": normalised_moment(difference, 4),
-            "m6a": normalised_moment(difference, 6),
-            "m8a": normalised_moment(difference, 8),
+            **_fm4_m6a_m8a(difference),
             "energy_ratio": np.sqrt(np.mean(difference ** 2, axis=-1)
                                     / np.mean(regular_sig ** 2, axis=-1)),
         }
         if history is not None:
             out["na4"] = history.update(residual)
     return out
+
+
+def _fm4_m6a_m8a(difference) -> dict:
+    """normalised_moment of orders 4, 6, 8 sharing one set of powers."""
+    d = difference - np.mean(difference, axis=-1, keepdims=True)
+    d2 = d * d
+    p4 = d2 * d2
+    v = np.mean(d2, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return {"fm4": np.mean(p4, axis=-1) / v ** 2,
+                "m6a": np.mean(p4 * d2, axis=-1) / v ** 3,
+                "m8a": np.mean(p4 * p4, axis=-1) / v ** 4}
 
 
 @dataclass
@@ -222,12 +234,86 @@ class IndicatorEngine:
                              f"{slow:.2f} Hz: it needs at least "
                              f"{need:.3f} s ({math.ceil(need * fs)} samples)")
 
+    def line_frequencies(self, pinion_hz: float) -> np.ndarray:
+        """(n_harmonics, 13): k f_m + n f_r for n = -6..6 (column 6 is the mesh line)."""
+        fm = self.gear.teeth_pinion * pinion_hz
+        k = np.arange(1, self.n_harmonics + 1)[:, None]
+        return k * fm + np.arange(-6, 7)[None, :] * pinion_hz
+
     def compute(self, x, fs: float, pinion_hz: float, angle=None,
                 synchronous: bool = False) -> dict:
         """Indicators of one window. ``synchronous``: the window holds whole turns
         of both shafts, so every line sits on a bin and is read there directly
         (exact for rect and Hann); otherwise lines are found near their expected
-        frequency and refined by interpolation."""
+        frequency and refined by interpolation.
+
+        The same values as :meth:`compute_reference` (to rounding; a test checks
+        it), by the shortcuts of :mod:`.fast`: about 3 rffts' time instead of 11.
+        A line too close to the Nyquist frequency to be read is NaN.
+        """
+        from . import fast
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        n = x.shape[-1]
+        self.check_window(n, fs, pinion_hz)
+        out = {}
+        m = fast.moments(x)
+        out["rms"] = m[:, 1]
+        out["kurtosis"] = m[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out["crest_factor"] = m[:, 3] / m[:, 1]
+        spec = np.fft.rfft(x, axis=-1)
+        spec[..., 0] = 0.0             # = the spectrum of x minus its mean
+        lines = self._lines(spec, n, fs, self.line_frequencies(pinion_hz), synchronous)
+        for k in range(1, self.n_harmonics + 1):
+            row = lines[:, k - 1, :]
+            mesh = row[:, 6]
+            out[f"mesh_{k}"] = mesh
+            for j in range(1, self.n_sidebands + 1):
+                out[f"lsb_{k}_{j}"] = row[:, 6 - j]
+                out[f"usb_{k}_{j}"] = row[:, 6 + j]
+            out[f"si_{k}"] = 0.5 * (row[:, 5] + row[:, 7])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out[f"ser_{k}"] = (row[:, :6].sum(axis=-1) + row[:, 7:].sum(axis=-1)) / mesh
+        if angle is not None:
+            avg, revs = fast.tsa_resample(x, np.asarray(angle, dtype=float),
+                                          self.tsa_points)
+            if revs >= 1:
+                out.update(tsa_metrics(avg, self.gear.teeth_pinion, self.n_harmonics, self.na4))
+            out["tsa_revolutions"] = np.full(x.shape[0], revs, dtype=float)
+        return out
+
+    def _lines(self, spec, n: int, fs: float, freqs, synchronous: bool):
+        """Amplitudes (channels, *freqs.shape) of the lines nearest ``freqs``, read from
+        the rect rfft ``spec`` through the window (see :func:`.fast.windowed_bins`),
+        with :func:`.spectrum.interpolated_peak`'s search and refinement."""
+        from . import fast
+        taps = len(fast.COSINE_SUM[self.window]) - 1
+        nb = spec.shape[-1]
+        df = fs / n
+        scale = 2.0 / fast.window_sum(self.window, n)
+        k0 = np.rint(np.asarray(freqs, dtype=float) / df).astype(np.int64).ravel()
+        reach = 0 if synchronous else 3
+        ok = (k0 - reach - taps >= 1) & (k0 + reach + taps <= nb - 1)
+        k0 = np.where(ok, k0, taps + reach + 1)
+        if synchronous:
+            amp = np.abs(fast.windowed_bins(spec, k0, self.window)) * scale
+        else:
+            near = k0[:, None] + np.arange(-3, 4)[None, :]              # (L, 7)
+            a = np.abs(fast.windowed_bins(spec, near.ravel(), self.window)) * scale
+            a = a.reshape(spec.shape[:-1] + near.shape)                 # (C, L, 7)
+            k = 1 + np.argmax(a[..., 1:6], axis=-1)                     # k0 +/- 2
+            a_k = np.take_along_axis(a, k[..., None], -1)[..., 0]
+            a_r = np.take_along_axis(a, (k + 1)[..., None], -1)[..., 0]
+            a_l = np.take_along_axis(a, (k - 1)[..., None], -1)[..., 0]
+            amp = a_k / _interpolation_gain(a_k, np.maximum(a_r, a_l), self.window)
+        amp = np.where(ok, amp, np.nan)
+        return amp.reshape(spec.shape[:-1] + np.shape(freqs))
+
+    def compute_reference(self, x, fs: float, pinion_hz: float, angle=None,
+                          synchronous: bool = False) -> dict:
+        """:meth:`compute` the plain way (full windowed spectrum, one interpolated
+        peak at a time, np.unwrap and np.interp for the TSA): the reference that
+        the tests hold the fast path to. Uses its own NA4 history."""
         x = np.atleast_2d(np.asarray(x, dtype=float))
         self.check_window(x.shape[-1], fs, pinion_hz)
         out = {}
@@ -260,6 +346,22 @@ class IndicatorEngine:
         if angle is not None:
             avg, revs = tsa(x, angle, self.tsa_points)
             if revs >= 1:
-                out.update(tsa_metrics(avg, self.gear.teeth_pinion, self.n_harmonics, self.na4))
+                if not hasattr(self, "_na4_reference"):
+                    self._na4_reference = NA4History()
+                out.update(tsa_metrics(avg, self.gear.teeth_pinion, self.n_harmonics,
+                                       self._na4_reference))
             out["tsa_revolutions"] = np.full(x.shape[0], revs, dtype=float)
         return out
+
+
+def _interpolation_gain(a_k, a_n, win: str):
+    """Scalloping gain of a line read at its peak bin, from the larger neighbour
+    (the refinement of :func:`.spectrum.interpolated_peak`)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alpha = np.where(a_k > 0, a_n / a_k, 0.0)
+        if win == "hann":
+            d = np.clip((2 * alpha - 1) / (alpha + 1), 0.0, 0.5)
+            return np.where(d > 1e-9, np.sinc(d) / (1 - d ** 2), 1.0)
+        if win == "rect":
+            return np.sinc(np.clip(alpha / (1 + alpha), 0.0, 0.5))
+        return np.ones_like(alpha)

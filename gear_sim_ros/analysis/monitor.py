@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..table import GapDetector
+from .fast import unwrapped_span
 from .indicators import GearSpec, IndicatorEngine, minimum_window, synchronous_window
 
 ACC_CHANNELS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
@@ -163,8 +164,8 @@ class WindowedMonitor:
         if self.window_s > 0:
             return self.speed_hz
         if angle is not None and len(angle) > 1:
-            turns = np.unwrap(np.asarray(angle, dtype=float))
-            return round(abs(turns[-1] - turns[0]) / (2 * math.pi) * fs / (len(angle) - 1), 3)
+            span = unwrapped_span(np.asarray(angle, dtype=float))
+            return round(abs(span) / (2 * math.pi) * fs / (len(angle) - 1), 3)
         return self.speed_hz
 
     def _compute(self, a: int, b: int, fs: float, have_angle: bool) -> WindowResult:
@@ -172,8 +173,7 @@ class WindowedMonitor:
         x = self._buf[:nch, a:b]
         angle = self._buf[nch, a:b] if have_angle else None
         if have_angle:
-            turns = np.unwrap(angle)
-            pinion_hz = abs(turns[-1] - turns[0]) / (2 * math.pi) * fs / (b - a - 1)
+            pinion_hz = abs(unwrapped_span(angle)) / (2 * math.pi) * fs / (b - a - 1)
         else:
             pinion_hz = self.speed_hz
         if pinion_hz is None:

@@ -129,6 +129,7 @@ class SimulatorNode(Node):
         self._rtf_achieved = float("nan")
         self._cpu = float("nan")
         self._t_start = None
+        self._cpu_start = 0.0
         self._announced = False
         self.timer = self.create_timer(self._period(), self._tick, clock=self.steady)
         self.diag_timer = self.create_timer(1.0, self._diagnostics, clock=self.steady)
@@ -216,6 +217,7 @@ class SimulatorNode(Node):
         if not self._started:           # the stream's time starts with its first block
             self._started = True
             self._t_start = time.monotonic()
+            self._cpu_start = time.process_time()
             self._reanchor()
         budget_end = time.monotonic() + TICK_BUDGET_S
         self._held_by = None
@@ -290,8 +292,10 @@ class SimulatorNode(Node):
         streamed = (self.sim.sample_index - self._first_index) / self.fs
         rtf = streamed / wall if wall > 0 else float("nan")
         held = self.flow.window.held
+        cpu = (time.process_time() - self._cpu_start) / wall if wall > 0 else float("nan")
         return (f"streamed {self.blocks} blocks ({streamed:.1f} s) in {wall:.1f} s of wall "
                 f"time: {rtf:.2f} x real time" + (f" (target {self.rtf:g})" if self.rtf else "")
+                + f", process CPU {cpu * 100:.1f} % of one core"
                 + (f"; waited for consumers at {held} tick(s)" if held else ""))
 
     def close(self):
