@@ -176,21 +176,20 @@ def run_node_benchmark(seconds: float = 20.0):
     p.send_signal(signal.SIGINT)
     p.wait(timeout=30)
     share = (cpu1 - cpu0) / (t1 - t0)
-    # baseline in this process: the bare integration of the same simulated time
+    # baselines in this process: the bare integration of the same blocks
     cfg = load_config()
-    sim = GearboxSimulator(cfg.params, cfg.condition)
-    sim.advance(1000)
-    c = time.process_time()
-    for _ in range(int(seconds * cfg.params.sample_rate / 512)):
-        sim.advance(512)
-    bare = (time.process_time() - c) / seconds
+    per_s = cfg.params.sample_rate / 512
+    tight, paced = _bare_block_s(paced_s=min(seconds, 10.0))
+    bare, bare_tight = paced * per_s, tight * per_s
     print(f"  node process CPU           : {share * 100:6.1f} % of one core  (target < 25 %)"
           f" -> {'met' if share < 0.25 else 'NOT met'}")
-    print(f"  bare integration, same data: {bare * 100:6.1f} % of one core")
-    print(f"  ratio node / bare          : {share / bare:6.2f}  (messages, DDS, timers; "
-          f"target <= 2 -> {'met' if share / bare <= 2 else 'NOT met'})")
-    per_s = cfg.params.sample_rate / 512
-    print(f"  beyond the integration     : {(share - bare) / per_s * 1e6:6.0f} us per block")
+    print(f"  bare integration, paced    : {bare * 100:6.1f} % of one core  (tight loop: "
+          f"{bare_tight * 100:.1f} %)")
+    print(f"  ratio node / bare (paced)  : {share / bare:6.2f}  (target <= 2 -> "
+          f"{'met' if share / bare <= 2 else 'NOT met'}; against the tight loop "
+          f"{share / bare_tight:.2f})")
+    print(f"  beyond the integration     : {(share - bare) / per_s * 1e6:6.0f} us per block "
+          "(messages, DDS, executor)")
     if "simulating" not in line:
         print(f"  (node said: {line.strip()})")
 
@@ -280,15 +279,33 @@ def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
         shutil.rmtree(os.path.dirname(path), ignore_errors=True)
 
 
-def _bare_block_s(block: int = 512, blocks: int = 600) -> float:
-    """CPU seconds of the bare integration (today's kernel) per block, this process."""
+def _bare_block_s(block: int = 512, blocks: int = 600, paced_s: float = 0.0,
+                  tick_s: float = 0.05) -> tuple[float, float | None]:
+    """CPU seconds per block of the bare integration (today's kernel), this process:
+    in a tight loop, and (``paced_s`` > 0) paced like the node at real time, a
+    burst of blocks every ``tick_s``. A process that sleeps between bursts pays
+    more per block (caches and clock speed drop while it sleeps: +50 % measured
+    here), so the paced figure is the like-for-like baseline of a node at 1 x."""
     cfg = load_config()
+    fs = cfg.params.sample_rate
     sim = GearboxSimulator(cfg.params, cfg.condition)
     sim.advance(2000)
     c = time.process_time()
     for _ in range(blocks):
         sim.advance(block)
-    return (time.process_time() - c) / blocks
+    tight = (time.process_time() - c) / blocks
+    if paced_s <= 0:
+        return tight, None
+    per_tick = max(1, round(tick_s * fs / block))
+    c, t0, k = time.process_time(), time.monotonic(), 0
+    while time.monotonic() - t0 < paced_s:
+        wait = t0 + k * per_tick * block / fs - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+        for _ in range(per_tick):
+            sim.advance(block)
+        k += 1
+    return tight, (time.process_time() - c) / (k * per_tick)
 
 
 def _parse_summary(stderr: str) -> dict:
@@ -325,11 +342,10 @@ def run_overload_benchmark(seconds: float = 30.0):
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     fs, block = 51200.0, 512
-    bare = _bare_block_s(block)
-    bare_share = bare * fs / block
+    tight, bare = _bare_block_s(block, paced_s=10.0)
     print(f"pipeline for {seconds:g} s of stream, 512-sample blocks, 1 s windows every 0.5 s, "
-          "zstd; bare integration (RK4 x4) here: "
-          f"{bare * 1e6:.0f} us per block = {bare_share * 100:.1f} % of a core at 1 x")
+          f"zstd; bare integration (RK4 x4) here: {bare * 1e6:.0f} us per block paced as at "
+          f"1 x ({bare * fs / block * 100:.1f} % of a core), {tight * 1e6:.0f} us in a tight loop")
     print(f"  {'setting':<30} {'recorded / published':>21} {'gaps':>5} {'achieved':>9} "
           f"{'CPU':>7} {'CPU / bare':>10}")
     settings = [("1 x, quiet", 1.0, 0), ("1 x, two busy processes beside", 1.0, 2),
@@ -362,7 +378,8 @@ def run_overload_benchmark(seconds: float = 30.0):
             ok = r.returncode == 0 and n == published and gd.gaps == 0
             all_ok &= ok
             per_s = s.get("rtf", float("nan")) * fs / block
-            ratio = s.get("cpu", float("nan")) / (bare * per_s)
+            # paced baseline at 1 x; above 1 x the pipeline runs nearly flat out
+            ratio = s.get("cpu", float("nan")) / ((bare if rtf == 1.0 else tight) * per_s)
             if rtf == 1.0 and not busy:
                 cost = (s.get("cpu", float("nan")), ratio, per_s)
             print(f"  {label:<30} {n:>10} / {published:<10} {gd.gaps:>5} "
@@ -379,7 +396,8 @@ def run_overload_benchmark(seconds: float = 30.0):
               f"{'met' if ratio <= 3 else 'NOT met'}; {overhead_us:.0f} us per block beyond "
               "the integration (messages, diagnostics, recording, executor)")
     print("  (CPU / bare: the process's CPU while streaming over the bare integration of the "
-          "same blocks; with the machine busy both are inflated)")
+          "same blocks, paced at 1 x, tight above; beside busy processes a core stays awake "
+          "and the same work costs less CPU)")
 
 
 if __name__ == "__main__":

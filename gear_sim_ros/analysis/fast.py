@@ -169,3 +169,15 @@ def windowed_bins(spec, bins, win: str):
 def window_sum(win: str, n: int) -> float:
     """sum(w) of the periodic window of length n: n a_0."""
     return n * COSINE_SUM[win][0]
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) the kernels for the array layouts the
+    monitor passes (a contiguous window, and a slice of its ring buffer), so the
+    first window of a stream does not pay for the compilation."""
+    buf = np.zeros((3, 64))
+    buf[2] = np.linspace(0.0, 4 * math.pi, 64)
+    for x, angle in ((buf[:2], buf[2]), (buf[:2, 8:40], buf[2, 8:40])):
+        moments(x)
+        tsa_resample(x, angle, 8)
+        unwrapped_span(angle)

@@ -53,6 +53,8 @@ class WindowedMonitor:
         if not window_s >= 0:
             raise ValueError(f"window_s = {window_s!r} is not allowed: must be > 0, or 0 for "
                              "automatic")
+        from .fast import warm_up
+        warm_up()          # compiled kernels ready before the first window, not in it
         if not hop_s > 0:
             raise ValueError(f"hop_s = {hop_s!r} is not allowed: must be > 0")
         self.engine = IndicatorEngine(gear, n_harmonics, n_sidebands, window)

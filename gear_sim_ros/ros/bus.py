@@ -14,9 +14,13 @@ from __future__ import annotations
 
 from collections import defaultdict
 
+from rclpy.serialization import serialize_message
+
 
 class LocalBus:
-    """Topic (resolved name) -> callbacks ``cb(msg, publisher)`` in this process."""
+    """Topic (resolved name) -> callbacks ``cb(msg, publisher, data)`` in this process:
+    ``data`` is the message serialised (CDR), as it went out on DDS. A callback
+    must not keep ``msg`` beyond the call (copy what it needs)."""
 
     def __init__(self, topics=()):
         #: names (as the nodes give them, relative or absolute) of the topics that
@@ -33,9 +37,9 @@ class LocalBus:
     def subscribe(self, topic: str, callback) -> None:
         self._subs[topic].append(callback)
 
-    def deliver(self, topic: str, msg, publisher) -> None:
+    def deliver(self, topic: str, msg, publisher, data: bytes) -> None:
         for cb in self._subs.get(topic, ()):
-            cb(msg, publisher)
+            cb(msg, publisher, data)
 
     def count(self, topic: str) -> int:
         return len(self._subs.get(topic, ()))
@@ -52,9 +56,14 @@ class TeePublisher:
         self.bus = bus
 
     def publish(self, msg) -> None:
-        self.pub.publish(msg)
-        if self.bus is not None:
-            self.bus.deliver(self.topic_name, msg, self)
+        if self.bus is None or not self.bus.count(self.topic_name):
+            self.pub.publish(msg)
+            return
+        # serialised once: DDS takes the bytes, and a recorder in this process
+        # writes the same bytes instead of serialising the message again
+        data = serialize_message(msg)
+        self.pub.publish(data)
+        self.bus.deliver(self.topic_name, msg, self, data)
 
     def get_subscription_count(self) -> int:
         local = self.bus.count(self.topic_name) if self.bus is not None else 0

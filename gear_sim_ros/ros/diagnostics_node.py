@@ -67,8 +67,8 @@ class DiagnosticsNode(Node):
                                                           "gearbox/condition"))
         self.flow = None
         if bus is not None and bus.serves(self, vib):
-            bus.subscribe(vib, lambda m, _pub: self._on_block(m))
-            bus.subscribe(cond, lambda m, _pub: self._on_condition(m))
+            bus.subscribe(vib, lambda m, _pub, _data: self._on_block(m))
+            bus.subscribe(cond, lambda m, _pub, _data: self._on_condition(m))
         else:
             self.create_subscription(PointCloud2, vib, self._on_block, STREAM_QOS)
             self.create_subscription(PointCloud2, cond, self._on_condition, CONDITION_QOS)

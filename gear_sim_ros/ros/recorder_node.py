@@ -19,7 +19,7 @@ from rcl_interfaces.msg import ParameterEvent
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
 
@@ -168,7 +168,8 @@ class RecorderNode(Node):
     def _subscribe(self, topic: str):
         resolved = self.resolve_topic_name(topic)
         if self.bus is not None and self.bus.serves(self, resolved):
-            self.bus.subscribe(resolved, lambda msg, pub, t=resolved: self._on_local(t, msg, pub))
+            self.bus.subscribe(resolved, lambda msg, pub, data, t=resolved:
+                               self._on_local(t, msg, pub, data))
             self.subs[resolved] = "local"
             return
         known = KNOWN.get(topic)
@@ -195,7 +196,7 @@ class RecorderNode(Node):
         for t in list(self._pending):
             self._subscribe(t)
 
-    def _on_local(self, topic, msg, pub):
+    def _on_local(self, topic, msg, pub, data):
         if self._closed:
             return
         if topic not in self.writer.channels:
@@ -203,7 +204,7 @@ class RecorderNode(Node):
                                     offered_qos([pub.qos_profile]))
         now = time.time_ns()
         self._account(topic, msg)
-        self._write(topic, serialize_message(msg), now, now)
+        self._write(topic, data, now, now)
 
     def _on_msg(self, topic, type_name, data, info, qos):
         if self._closed:
