@@ -58,7 +58,8 @@ setup(
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         # the tests also build the package the ament way and read recordings
         # with an independent implementation
-        "test": ["pytest", "rosbags", "colcon-core", "colcon-ros", "colcon-python-setup-py",
+        # wheel: lets the packaging test build the package without fetching build tools
+        "test": ["pytest", "rosbags", "wheel", "colcon-core", "colcon-ros", "colcon-python-setup-py",
                  "colcon-package-selection", "colcon-library-path"],
     },
     zip_safe=False,
@@ -66,6 +67,5 @@ setup(
     maintainer_email="gear-sim-ros@users.noreply.github.com",
     description="Physics-based virtual helical gearbox streaming virtual accelerometers over ROS 2",
     license="Apache-2.0",
-    tests_require=["pytest"],
     entry_points={"console_scripts": console_scripts},
 )

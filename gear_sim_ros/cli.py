@@ -1,8 +1,10 @@
 """``gear-sim``: the command line of gear_sim_ros (a thin shell over the library).
 
-Subcommands: ``study`` (the paper's study), ``bench`` (integrator benchmark).
-The ROS executables (``ros2 run gear_sim_ros study``...) call the same
-functions.
+Subcommands: the nodes (``pipeline``, ``simulator``, ``diagnostics``,
+``recorder``, ``replay``) and the plain commands (``analyze``, ``recover``,
+``info``, ``study``, ``bench``). The ROS executables (``ros2 run gear_sim_ros
+study``...) call the same functions; exit codes: 0 done, 2 bad input (one
+line), 3 an incomplete recording.
 """
 
 from __future__ import annotations
