@@ -101,6 +101,7 @@ BAD = {
 }
 
 
+@pytest.mark.system
 @pytest.mark.parametrize("case", list(BAD))
 def test_bad_input_fails_with_one_line_and_leaves_nothing(case, recording, tmp_path):
     template, fragments = BAD[case]
@@ -121,6 +122,7 @@ def test_bad_input_fails_with_one_line_and_leaves_nothing(case, recording, tmp_p
     assert not Path("/proc/gear_sim_x").exists()
 
 
+@pytest.mark.system
 def test_info_says_when_a_recording_has_no_topics(tmp_path):
     from mcap.writer import Writer
     path = tmp_path / "empty.mcap"
@@ -134,6 +136,7 @@ def test_info_says_when_a_recording_has_no_topics(tmp_path):
                                              "nothing in it)"]
 
 
+@pytest.mark.system
 def test_info_and_recover_of_a_good_recording(recording, tmp_path):
     r = gear_sim("info", recording, cwd=tmp_path)
     assert r.returncode == 0 and "/gearbox/vibration" in r.stdout
@@ -161,6 +164,7 @@ def gap_analysis(tmp_path_factory):
     return fs, r.stdout, summary, rows
 
 
+@pytest.mark.system
 def test_analyze_names_the_gap_in_stream_time(gap_analysis):
     fs, stdout, s, _rows = gap_analysis
     gap_start, gap_end = DROPPED[0] * BLOCK / fs, (DROPPED[-1] + 1) * BLOCK / fs
@@ -171,6 +175,7 @@ def test_analyze_names_the_gap_in_stream_time(gap_analysis):
     assert "1 gap(s), 2560 samples missing" in stdout.strip().splitlines()[-1]
 
 
+@pytest.mark.system
 def test_analyze_segments_cover_exactly_the_samples_present(gap_analysis):
     fs, _out, s, _rows = gap_analysis
     present = (300 - len(DROPPED)) * BLOCK
@@ -185,6 +190,7 @@ def test_analyze_segments_cover_exactly_the_samples_present(gap_analysis):
         assert before["t_end_s"] == gap["t_start_s"] and gap["t_end_s"] == after["t_start_s"]
 
 
+@pytest.mark.system
 def test_analyze_no_window_or_spectrum_segment_spans_the_gap(gap_analysis):
     fs, _out, s, rows = gap_analysis
     gap = s["gaps"][0]

@@ -56,6 +56,7 @@ def test_conclusions_are_computed_not_asserted(study):
         assert isinstance(v["holds"], bool) and v["claim"]
 
 
+@pytest.mark.system
 def test_cli_help_and_bad_config(tmp_path):
     run = lambda *a: subprocess.run([sys.executable, "-m", "gear_sim_ros.cli", *a],  # noqa: E731
                                     capture_output=True, text=True, timeout=120)
