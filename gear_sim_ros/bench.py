@@ -289,7 +289,11 @@ def _bare_block_s(block: int = 512, blocks: int = 600, paced_s: float = 0.0,
     cfg = load_config()
     fs = cfg.params.sample_rate
     sim = GearboxSimulator(cfg.params, cfg.condition)
-    sim.advance(2000)
+    # a second of work first: after the sleep of a measurement the core needs a
+    # moment to reach its clock speed (the first 0.2 s ran 1.7 times slower here)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.0:
+        sim.advance(block)
     c = time.process_time()
     for _ in range(blocks):
         sim.advance(block)
