@@ -33,18 +33,23 @@ def popen(*args):
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def started_pipeline(out, seconds):
-    """A pipeline process recording to ``out``, ``seconds`` after its stream started."""
+def started_pipeline(out, min_bytes):
+    """A pipeline process recording to ``out``, once the file on disk holds
+    ``min_bytes`` (the writer flushes every second; about 6 kB per block)."""
     p = popen("pipeline", "--ros-args", "-p", f"output:={out}")
-    deadline = time.monotonic() + 90
+    deadline = time.monotonic() + 120
     lines = []
     while time.monotonic() < deadline:
         line = p.stderr.readline()
         lines.append(line)
-        if "recording" in line or not line:
+        if "simulating at" in line or not line:
             break
-    assert any("recording" in x for x in lines), "".join(lines)
-    time.sleep(seconds)
+    assert any("simulating at" in x for x in lines), "".join(lines)
+    while time.monotonic() < deadline and p.poll() is None:
+        if out.exists() and out.stat().st_size >= min_bytes:
+            break
+        time.sleep(0.05)
+    assert out.stat().st_size >= min_bytes, "".join(lines)
     return p
 
 
@@ -199,7 +204,7 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
 def test_sigterm_and_ctrl_c_finish_the_file(tmp_path):
     for sig in (signal.SIGINT, signal.SIGTERM):
         out = tmp_path / f"stop_{sig.name}.mcap"
-        p = started_pipeline(out, 3.0)
+        p = started_pipeline(out, 600_000)          # about 100 blocks
         p.send_signal(sig)
         _, err = p.communicate(timeout=30)
         assert p.returncode == 0, err
@@ -210,7 +215,7 @@ def test_sigterm_and_ctrl_c_finish_the_file(tmp_path):
 
 def test_hard_kill_leaves_a_recoverable_file(tmp_path):
     out = tmp_path / "killed.mcap"
-    p = started_pipeline(out, 5.0)
+    p = started_pipeline(out, 1_500_000)            # about 250 blocks on disk
     p.kill()
     p.wait(timeout=10)
     with pytest.raises(RecordingError, match="recover"):
