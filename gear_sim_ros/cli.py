@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 from .errors import GearSimError, ParameterError
+from .ros.help import NODE_COMMANDS, node_help   # plain text: loads no rclpy
 
 
 def _study_parser(p: argparse.ArgumentParser):
@@ -219,59 +220,6 @@ def split_ros_args(args: list) -> tuple[list, list]:
         i = args.index("--ros-args")
         return args[:i], args[i:]
     return list(args), []
-
-
-#: subcommands that are ROS nodes: gear-sim NAME [--ros-args ...]
-NODE_COMMANDS = {
-    "simulator": ("the simulator node: real-time virtual accelerometers",
-                  "gear_sim_ros.ros.simulator_node"),
-    "diagnostics": ("the diagnostics node: windowed-FFT gear indicators on /diagnostics",
-                    "gear_sim_ros.ros.diagnostics_node"),
-    "pipeline": ("the monitoring pipeline: simulator, diagnostics and recorder in one process",
-                 "gear_sim_ros.ros.pipeline"),
-    "recorder": ("the recorder node: the pipeline's topics into an MCAP file",
-                 "gear_sim_ros.ros.recorder_node"),
-    "replay": ("replay an MCAP recording with its original timing (gear-sim replay FILE "
-               "[--rate R] [--start S] [--loop] [--topics T ...])",
-               "gear_sim_ros.ros.replay_node"),
-}
-
-
-def node_help(name: str) -> str:
-    from .config import read_parameters
-    from .parameters import DIAGNOSTICS, RECORDER, STREAM, condition_specs, help_lines
-    help_, _module = NODE_COMMANDS[name]
-    defaults, path = read_parameters(None)
-    opts = " [--no-record]" if name == "pipeline" else ""
-    lines = [f"usage: gear-sim {name}{opts} [--ros-args ...]   (ROS: ros2 run gear_sim_ros "
-             f"{name})", "", help_ + ".", ""]
-    teeth = int(defaults["geometry"]["teeth_pinion"])
-    if name == "pipeline":
-        return "\n".join(lines + [
-            "ROS arguments reach every node; the simulator's, diagnostics' and recorder's "
-            "parameters are listed by 'gear-sim simulator --help', 'gear-sim diagnostics "
-            "--help', 'gear-sim recorder --help'.", "",
-            f"example: gear-sim {name} --ros-args -p duration_s:=30.0 -p output:=demo.mcap "
-            f"-p scenario_file:={path.parent / 'demo_scenario.yaml'}"])
-    examples = {
-        "simulator": ["  gear-sim simulator --ros-args -p severity:=0.5 -p friction_model:=coulomb",
-                      f"  gear-sim simulator --ros-args --params-file {path}"],
-        "diagnostics": ["  gear-sim diagnostics --ros-args -p window_s:=0.0 -p hop_s:=1.0"],
-        "recorder": ["  gear-sim recorder --ros-args -p output:=run.mcap -p split_size_mb:=500.0"],
-    }[name]
-    lines += ["ROS arguments are passed through, for example:"] + examples + [
-        "", "parameters (change live with 'ros2 param set', except read-only ones):"]
-    if name == "simulator":
-        lines += help_lines(condition_specs(teeth) + STREAM, defaults)
-        lines.append("  geometry.*, model.*, sampling.*: read-only model parameters, see "
-                     f"{path}")
-    elif name == "diagnostics":
-        lines += help_lines(DIAGNOSTICS, {"teeth_pinion": teeth,
-                                          "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
-                                          "speed_rpm": defaults["speed_rpm"]})
-    else:
-        lines += help_lines(RECORDER, {})
-    return "\n".join(lines)
 
 
 def _run_node(name: str, rest: list) -> int:

@@ -105,7 +105,7 @@ def node_main(name: str, node_factories, argv=None) -> int:
         print(f"{name}: error: {_rcl_reason(e)}", file=sys.stderr)
         exit_now(2)
     if any(a in ("-h", "--help") for a in own):
-        from ..cli import node_help
+        from .help import node_help
         print(node_help(name))
         return 0
     code = run(node_factories, argv, prog=name)
