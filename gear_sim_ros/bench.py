@@ -269,7 +269,8 @@ def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
     k = min(100, len(offsets) // 4)
     drift_ns = float(np.median(offsets[-k:]) - np.median(offsets[:k]))
     print(f"  blocks recorded : {n} of {expected} published ({expected - n} lost), "
-          f"{gd.gaps} gap(s) in the stamps -> {'met' if n == expected and not gd.gaps else 'NOT met'}")
+          f"{gd.gaps} gap(s) in the stamps -> "
+          f"{'met' if n == expected and not gd.gaps else 'NOT met'}")
     print(f"  drift from wall : {drift_ns / 1e6:+.2f} ms over {seconds:g} s = "
           f"{drift_ns / 1e9 * fs / block:+.3f} blocks (target < 1) -> "
           f"{'met' if abs(drift_ns) < block / fs * 1e9 else 'NOT met'}")

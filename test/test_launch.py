@@ -18,6 +18,7 @@ from glob import glob
 from pathlib import Path
 
 import pytest
+from test_packaging import colcon_install  # noqa: F401  (one build for both modules)
 
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_FILE = ROOT / "launch" / "pipeline.launch.py"
@@ -347,9 +348,7 @@ def test_the_simulator_stops_the_launch_when_it_is_done(launched):
 
 
 @pytest.mark.install
-def test_colcon_build_installs_the_launch_file(colcon_install):
+def test_colcon_build_installs_the_launch_file(colcon_install):  # noqa: F811 (a fixture)
     prefix = colcon_install.prefix
     assert (prefix / "share" / "gear_sim_ros" / "launch" / "pipeline.launch.py").is_file()
 
-
-from test_packaging import colcon_install  # noqa: E402,F401  (one build for both modules)

@@ -1,9 +1,6 @@
 """The nodes in a real ROS graph: own rclpy Context, own domain, DDS on loopback."""
 
 import os
-import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 

@@ -109,9 +109,7 @@ def tsa_resample(x, angle, points_per_rev):
     record holds no whole turn. Same result as :func:`.indicators.tsa`."""
     c, n = x.shape
     theta = _unwrap(angle)
-    sign = 1.0
-    if theta[n - 1] < theta[0]:
-        sign = -1.0
+    if theta[n - 1] < theta[0]:         # turning backwards: average over -theta
         for j in range(n):
             theta[j] = -theta[j]
     two_pi = 2 * math.pi

@@ -51,7 +51,8 @@ def minimum_window(shaft_hz_slow: float) -> float:
     return MIN_SIDEBAND_BINS / shaft_hz_slow
 
 
-def synchronous_window(fs: float, pinion_hz: float, z1: int, z2: int, at_least: float) -> int | None:
+def synchronous_window(fs: float, pinion_hz: float, z1: int, z2: int,
+                       at_least: float) -> int | None:
     """Samples in the shortest window >= ``at_least`` s holding whole turns of both
     shafts, or None when no whole number of samples does (within 1e-6)."""
     revs = z2 // math.gcd(z1, z2)
