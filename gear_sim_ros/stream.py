@@ -18,7 +18,9 @@ from .scenario import Scenario, apply_changes
 @dataclass
 class StreamBlock:
     block: SimBlock
-    # (first sample index at which it holds, condition) for each change in this block
+    # (first sample index at which it holds, condition, coulomb mu in use) for
+    # each change in this block: the mu of that condition's own tables, not the
+    # last ones of the block
     changes: list = field(default_factory=list)
 
 
@@ -51,11 +53,11 @@ class VibrationStream:
         sim = self.sim
         changes = []
         if not self._started:
-            changes.append((sim.sample_index, sim.condition))
+            changes.append((sim.sample_index, sim.condition, sim.table.coulomb_mu))
             self._started = True
         if self._pending is not None:
             sim.set_condition(self._pending)
-            changes.append((sim.sample_index, sim.condition))
+            changes.append((sim.sample_index, sim.condition, sim.table.coulomb_mu))
             self._pending = None
         end = sim.sample_index + n
         parts = []
@@ -69,9 +71,9 @@ class VibrationStream:
                 parts.append(sim.advance(at - sim.sample_index))
             sim.set_condition(apply_changes(sim.condition, step.changes))
             if changes and changes[-1][0] == sim.sample_index:
-                changes[-1] = (sim.sample_index, sim.condition)
+                changes[-1] = (sim.sample_index, sim.condition, sim.table.coulomb_mu)
             else:
-                changes.append((sim.sample_index, sim.condition))
+                changes.append((sim.sample_index, sim.condition, sim.table.coulomb_mu))
             self._next_step += 1
         if end > sim.sample_index:
             parts.append(sim.advance(end - sim.sample_index))

@@ -308,3 +308,38 @@ def test_bad_node_input_is_one_line_and_nothing_runs(args, fragment, tmp_path):
     assert fragment in lines[0], lines[0]
     assert "simulating at" not in r.stderr           # nothing ran
     assert not list(tmp_path.glob("*.mcap"))
+
+
+def test_a_recording_made_with_other_gears_analyses_at_its_own_frequencies(tmp_path):
+    """The stream says which gears it comes from: 40/31 teeth instead of the shipped
+    58/47, so the mesh line is at 40 f_r = 1000 Hz. Both the live diagnostics and
+    the offline analysis must read it there, with no parameters file given."""
+    from gear_sim_ros.analysis.spectrum import amplitude_spectrum, interpolated_peak
+    params = tmp_path / "other_gears.yaml"
+    params.write_text("gear_simulator:\n  ros__parameters:\n    geometry:\n"
+                      "      teeth_pinion: 40\n      teeth_gear: 31\n")
+    out = tmp_path / "other.mcap"
+    r = gear_sim("pipeline", "--ros-args", "--params-file", str(params), "-p",
+                 "duration_s:=3.0", "-p", "real_time_factor:=0.0", "-p", f"output:={out}")
+    assert r.returncode == 0, r.stderr
+    cond = [read_columns(m) for *_x, m in iter_messages(out, ["/gearbox/condition"])]
+    assert (cond[0]["teeth_pinion"][0], cond[0]["teeth_gear"][0]) == (40, 31)
+    r = gear_sim("analyze", str(out), "--out", str(tmp_path / "a"))
+    assert r.returncode == 0, r.stderr
+    import json
+    summary = json.load(open(tmp_path / "a" / "summary.json"))
+    assert (summary["teeth_pinion"], summary["teeth_gear"]) == (40, 31)
+    rows = list(csv.DictReader(open(tmp_path / "a" / "indicators.csv")))
+    # an independent reading of the first window: Hann spectrum, line near 40 f_r
+    x = np.concatenate([read_columns(m)["pinion_y"].astype(float)
+                        for *_x, m in iter_messages(out, ["/gearbox/vibration"])])
+    first = rows[0]
+    a = int(round(float(first["t_start"]) * FS)) - int(round(0.5 * FS))   # settle_s 0.5
+    f, amp = amplitude_spectrum(x[a:a + int(FS)], FS, "hann")
+    _f, mesh = interpolated_peak(f, amp, 40 * float(first["pinion_hz"]), "hann")
+    assert float(first["pinion_y.mesh_1"]) == pytest.approx(float(mesh), rel=1e-4)
+    _f, wrong = interpolated_peak(f, amp, 58 * float(first["pinion_hz"]), "hann")
+    assert float(mesh) > 20 * float(wrong)          # 58 f_r would have read nothing
+    live = [read_columns(m) for *_x, m in iter_messages(out, ["/gearbox/indicators"])]
+    assert live and float(live[0]["pinion_y.mesh_1"][0]) == pytest.approx(
+        float(first["pinion_y.mesh_1"]), rel=1e-9)

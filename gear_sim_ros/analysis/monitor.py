@@ -97,6 +97,12 @@ class WindowedMonitor:
         self.speed_hz = float(row["speed_rpm"][0]) / 60.0
         if self.gaps.sample_rate is None:
             self.gaps.sample_rate = float(row["sample_rate_hz"][0])
+        if "teeth_pinion" in row:      # the stream says which gears it comes from
+            gear = GearSpec(int(row["teeth_pinion"][0]), int(row["teeth_gear"][0]))
+            if gear != self.gear:
+                self.gear = gear
+                self.engine.gear = gear
+                self.reset()
 
     def reset(self):
         """Forget the buffered samples (after a gap): the next window starts afresh."""

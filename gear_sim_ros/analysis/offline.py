@@ -46,7 +46,8 @@ def find_topic(available, suffix: str) -> str | None:
 
 def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float = 1.0,
                       hop_s: float = 0.5, teeth=None, progress=None) -> dict:
-    """``teeth`` (pinion, gear): default the shipped parameters file's, as the node's.
+    """``teeth`` (pinion, gear): default the recording's own (its condition topic
+    carries them since 0.2), else the shipped parameters file's (a 0.1 recording).
 
     Every argument is checked before the recording is read through and before
     ``out_dir`` is created; errors are :class:`ParameterError` (named after the
@@ -55,11 +56,6 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
     if channel not in ACC_CHANNELS:
         raise ParameterError("channel", channel, "one of " + ", ".join(ACC_CHANNELS))
     window_s, hop_s = check_window_and_hop(window_s, hop_s)
-    if teeth is None:
-        from ..config import read_parameters
-        geo = read_parameters(None)[0]["geometry"]
-        teeth = (int(geo["teeth_pinion"]), int(geo["teeth_gear"]))
-    gear = GearSpec(*teeth)
     available = topics(path)
     vib = find_topic(available, "gearbox/vibration")
     if vib is None:
@@ -67,13 +63,26 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
                              "in the recording; it has " + (", ".join(sorted(available))
                                                              or "no topics"))
     cond_topic = find_topic(available, "gearbox/condition")
-    if cond_topic and window_s > 0:
-        # the condition topic is a handful of messages: reading it first lets a
-        # window too short for the recording's slowest speed fail at once, not
-        # after the vibration has been read up to the first window
-        speeds = [float(read_columns(m)["speed_rpm"][0]) / 60.0
-                  for *_x, m in iter_messages(path, [cond_topic])]
-        check_window_for_speeds(window_s, gear, speeds)
+    # the condition topic is a handful of messages: reading it first gives the
+    # gears the recording comes from, and lets a window too short for its
+    # slowest speed fail at once, not after the vibration has been read
+    rows = [read_columns(m) for *_x, m in iter_messages(path, [cond_topic])] \
+        if cond_topic else []
+    teeth_source = "argument"
+    if teeth is None:
+        own = [r for r in rows if "teeth_pinion" in r]
+        if own:
+            teeth = (int(own[0]["teeth_pinion"][0]), int(own[0]["teeth_gear"][0]))
+            teeth_source = "recording"
+        else:
+            from ..config import read_parameters
+            geo = read_parameters(None)[0]["geometry"]
+            teeth = (int(geo["teeth_pinion"]), int(geo["teeth_gear"]))
+            teeth_source = "shipped parameters file (the recording does not say)"
+    gear = GearSpec(*teeth)
+    if rows and window_s > 0:
+        check_window_for_speeds(window_s, gear, [float(r["speed_rpm"][0]) / 60.0
+                                                 for r in rows])
     wanted = [vib] + ([cond_topic] if cond_topic else [])
     monitor = WindowedMonitor(gear, None, window_s, hop_s)
     results, gaps, conditions = [], [], []
@@ -130,6 +139,7 @@ def analyze_recording(path, out_dir, channel: str = "pinion_y", window_s: float 
             say(note)
     summary = {"file": str(path), "vibration_topic": vib, "condition_topic": cond_topic,
                "channel": channel, "sample_rate_hz": fs, "blocks": n_blocks,
+               "teeth_pinion": teeth[0], "teeth_gear": teeth[1], "teeth_from": teeth_source,
                "samples": n_present, "missing_samples": missing,
                "t_start_s": segments[0]["t_start_s"], "t_end_s": segments[-1]["t_end_s"],
                "window_s": window_s, "hop_s": hop_s, "windows": len(results),

@@ -135,6 +135,7 @@ class DiagnosticsNode(Node):
     # --- data --------------------------------------------------------------------
     def _on_condition(self, msg):
         self.monitor.set_condition(read_columns(msg))
+        self.gear = self.monitor.gear          # the stream's own tooth counts
         self.pinion_hz = self.monitor.speed_hz
         self.sample_rate = self.monitor.sample_rate
 

@@ -88,16 +88,18 @@ class FloatTable:
 
 
 def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
-                      coulomb_mu_used: float) -> dict:
+                      coulomb_mu_used: float, teeth: tuple[int, int] | None = None) -> dict:
     """One-row table of an operating condition (the ground-truth labels).
 
     ``friction_model`` is a code: 0 none, 1 coulomb, 2 ehl; ``sample_index`` the
     first sample it holds for; ``coulomb_mu`` the mu the coulomb model uses
-    (NaN for the other models).
+    (NaN for the other models); ``teeth`` (pinion, gear) adds ``teeth_pinion``
+    and ``teeth_gear``, so that an analysis of the stream needs no parameters
+    file (the shipped one is wrong when the simulator ran with another).
     """
     d = cond.describe()
     f8 = lambda v: np.array([v], dtype=np.float64)  # noqa: E731
-    return {
+    cols = {
         "sample_index": f8(sample_index),
         "sample_rate_hz": f8(sample_rate),
         "friction_model": np.array([FRICTION_MODELS.index(cond.friction_model)], np.uint8),
@@ -110,6 +112,10 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
         "coulomb_mu": f8(coulomb_mu_used),
         "sensor_noise": f8(d["sensor_noise"]),
     }
+    if teeth is not None:
+        cols["teeth_pinion"] = np.array([teeth[0]], np.int32)
+        cols["teeth_gear"] = np.array([teeth[1]], np.int32)
+    return cols
 
 
 def status(name: str, hardware_id: str, level: str, message: str, values: dict) -> DiagnosticStatus:

@@ -312,8 +312,10 @@ class SimulatorNode(Node):
         sb = self.stream.next_block(n)
         b = sb.block
         t_ns = stamp_ns(b.start_index, self.fs)
-        for index, cond in sb.changes:
-            cols = condition_columns(cond, index, self.fs, self.sim.table.coulomb_mu)
+        geo = self.sim.params.geometry
+        for index, cond, mu in sb.changes:
+            cols = condition_columns(cond, index, self.fs, mu,
+                                     teeth=(geo.teeth_pinion, geo.teeth_gear))
             self.pub_cond.publish(table_msg(cols, stamp_ns(index, self.fs), self.frame_id))
         vib = VIBRATION.empty(b.n)
         vib[:, :6] = b.acc
