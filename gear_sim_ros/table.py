@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import GearSimError
+
 # sensor_msgs/PointField datatype constants
 INT8, UINT8, INT16, UINT16, INT32, UINT32, FLOAT32, FLOAT64 = range(1, 9)
 _TO_NUMPY = {INT8: "i1", UINT8: "u1", INT16: "i2", UINT16: "u2", INT32: "i4",
@@ -29,8 +31,8 @@ _TO_NUMPY = {INT8: "i1", UINT8: "u1", INT16: "i2", UINT16: "u2", INT32: "i4",
 _FROM_NUMPY = {np.dtype(v).str[1:]: k for k, v in _TO_NUMPY.items()}
 
 
-class TableError(ValueError):
-    """A message does not follow the table convention."""
+class TableError(GearSimError, ValueError):
+    """A message does not follow the table convention (a ValueError too, as before)."""
 
 
 def layout(columns: dict) -> tuple[list[tuple[str, int, int]], np.dtype]:
