@@ -19,6 +19,16 @@ class ParameterError(GearSimError, ValueError):
         super().__init__(f"{name} = {value!r} is not allowed: {allowed}")
 
 
+    @classmethod
+    def from_reason(cls, reason: str) -> "ParameterError":
+        """From a complete "name = value is not allowed: ..." sentence."""
+        e = cls.__new__(cls)
+        Exception.__init__(e, reason)
+        e.name, _, rest = reason.partition(" = ")
+        e.value, e.allowed = rest.partition(" is not allowed: ")[::2]
+        return e
+
+
 class ConfigError(GearSimError):
     """A configuration file is missing, unreadable or malformed."""
 

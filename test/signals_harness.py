@@ -11,7 +11,8 @@ Patterns:
 * ``sigterm``: one SIGTERM (``kill``, systemd, launch's escalation).
 
 Phases: ``startup`` (during the imports and the kernel's compilation),
-``settling`` (the recorder has created its file, the simulator settles),
+``settling`` (the recorder has just created its file, the simulator is
+being built and settles),
 ``stream`` (blocks are flowing).
 
 A clean stop: exit 0, no traceback, no crash, and a recording that is a
@@ -55,10 +56,15 @@ def stop_once(pattern: str, phase: str, out: Path, timeout: float = 120.0) -> di
     q: queue.Queue = queue.Queue()
     threading.Thread(target=_reader, args=(p.stderr, q), daemon=True).start()
     lines: list[str] = []
-    marker = {"startup": None, "settling": "recording", "stream": "simulating at"}[phase]
+    marker = {"startup": None, "settling": None, "stream": "simulating at"}[phase]
     deadline = time.monotonic() + timeout
-    if marker is None:
+    if phase == "startup":
         time.sleep(0.3)                 # python is up, rclpy/numba are loading
+    elif phase == "settling":
+        # the recorder creates its file, then the simulator settles (its kernel
+        # loads and runs 0.5 s of simulated time) before it says "simulating at"
+        while time.monotonic() < deadline and p.poll() is None and not out.exists():
+            time.sleep(0.005)
     else:
         while time.monotonic() < deadline:
             try:

@@ -343,3 +343,43 @@ def test_a_recording_made_with_other_gears_analyses_at_its_own_frequencies(tmp_p
     live = [read_columns(m) for *_x, m in iter_messages(out, ["/gearbox/indicators"])]
     assert live and float(live[0]["pinion_y.mesh_1"][0]) == pytest.approx(
         float(first["pinion_y.mesh_1"]), rel=1e-9)
+
+
+def test_replay_from_a_start_time_gives_the_condition_in_force(recording):
+    """--start skips the latched condition messages before it: the replay sends the
+    last one first, so a consumer knows the fault it is looking at."""
+    rclpy = pytest.importorskip("rclpy")
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import PointCloud2
+    from gear_sim_ros.ros.qos import CONDITION_QOS
+    from gear_sim_ros.ros.replay_node import ReplayNode
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    ex = SingleThreadedExecutor(context=ctx)
+    nodes = []
+    try:
+        probe = Node("probe", context=ctx)
+        nodes.append(probe)
+        got = []
+        probe.create_subscription(PointCloud2, "/gearbox/condition",
+                                  lambda m: got.append(read_columns(m)), CONDITION_QOS)
+        ex.add_node(probe)
+        # recording time runs 3 x faster than stream time here: 15 s of it is 45 s
+        # of stream, after the fault onset at 30 s
+        replay = ReplayNode(str(recording), rate=20.0, start_s=15.0, context=ctx,
+                            topic_names=["/gearbox/condition", "/gearbox/vibration"],
+                            shutdown_when_done=False)
+        nodes.append(replay)
+        ex.add_node(replay)
+        end = time.monotonic() + 30
+        while not got and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        with pytest.raises(RecordingError, match="start = 1e"):
+            ReplayNode(str(recording), start_s=1e6, context=ctx)
+    finally:
+        ex.shutdown()
+        for n in nodes:
+            n.destroy_node()
+        rclpy.shutdown(context=ctx)
+    assert got and got[0]["severity"][0] == 1.0

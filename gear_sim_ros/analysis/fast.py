@@ -96,6 +96,8 @@ def _unwrap(angle):
 def unwrapped_span(angle) -> float:
     """Total change of a wrapped angle [rad] over the record (np.unwrap's end - start)."""
     a = np.ascontiguousarray(angle, dtype=float)
+    if a.shape[0] < 2:
+        return 0.0
     u = _unwrap(a)
     return float(u[-1] - u[0])
 

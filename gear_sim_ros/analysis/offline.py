@@ -326,6 +326,15 @@ def _plots(out, runs, fs, channel, pinion_hz, z1, results, conditions, gaps, hop
         ax.plot(t, v, ".-", lw=0.8)
         ax.set_ylabel(f"{name} [{TREND_UNITS[name]}]")
         ax.grid(alpha=0.3)
+        # a steady indicator must look steady: no offset notation (1e-9 + 2.0988)
+        # and at least +/- 1 % of its value on the axis, not a zoom into rounding
+        ax.ticklabel_format(axis="y", useOffset=False)
+        finite = np.asarray(v, dtype=float)[np.isfinite(np.asarray(v, dtype=float))]
+        if finite.size:
+            lo, hi = float(finite.min()), float(finite.max())
+            half = max(hi - lo, 0.02 * max(abs(hi), abs(lo)), 1e-12) / 2
+            mid = 0.5 * (lo + hi)
+            ax.set_ylim(mid - 1.15 * half, mid + 1.15 * half)
         _shade(ax, conditions, fs, t_last)
         _mark_gaps(ax, gaps, label_y=0.5 if ax is axes[-1] else None)
     axes[0].set_title(f"indicators of {channel} per window; shading: ground-truth severity"

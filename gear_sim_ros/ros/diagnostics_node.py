@@ -26,10 +26,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import PointCloud2
 
-from ..analysis.indicators import GearSpec, minimum_window
-from ..analysis.monitor import WindowedMonitor
+from ..analysis.indicators import GearSpec, IndicatorEngine, minimum_window
+from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor
 from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
+from ..errors import ParameterError
 from ..parameters import DIAGNOSTICS
 from ..table import read_columns, stamp_to_ns
 from .bus import TeePublisher
@@ -37,7 +38,12 @@ from .flow import FlowConsumer
 from .messages import diagnostic_array, status, table_msg
 from .params import declare
 from .qos import CONDITION_QOS, EVENTS_QOS, STREAM_QOS
-from .runner import node_main
+from .runner import announce, node_main
+
+
+#: parameters checked together, at start-up and at every live change
+LIVE_CHECKED = ("window_s", "hop_s", "window", "n_harmonics", "n_sidebands", "threshold_names",
+                "threshold_warn", "threshold_error")
 
 
 class DiagnosticsNode(Node):
@@ -54,9 +60,17 @@ class DiagnosticsNode(Node):
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         self.gear = GearSpec(int(g("teeth_pinion")), int(g("teeth_gear")))
         self.channels = tuple(g("channels"))
+        unknown = [c for c in self.channels if c not in ACC_CHANNELS]
+        if unknown:
+            raise ParameterError("channels", list(self.channels),
+                                 "columns of the vibration stream: " + ", ".join(ACC_CHANNELS))
+        self.pinion_hz = float(g("speed_rpm")) / 60.0
+        # the same checks as a live change, before anything runs (one line, exit 2)
+        reason = self._check({n: g(n) for n in LIVE_CHECKED})
+        if reason:
+            raise ParameterError.from_reason(reason)
         self.thresholds = self._thresholds(g("threshold_names"), g("threshold_warn"),
                                            g("threshold_error"))
-        self.pinion_hz = float(g("speed_rpm")) / 60.0
         self.sample_rate = None
         self.monitor = self._make_monitor(g("window_s"), g("hop_s"), g("window"),
                                           g("n_harmonics"), g("n_sidebands"))
@@ -84,6 +98,20 @@ class DiagnosticsNode(Node):
         self.windows = 0
         self.last_window_ms = float("nan")
         self.create_timer(1.0, self._stream_status, clock=self.steady)
+        announce(self, f"analysing {', '.join(self.channels)} of {vib}"
+                 + (" (handed over in this process)" if self.flow is None else "")
+                 + f": {g('window_s'):g} s {g('window')} windows every {g('hop_s'):g} s; "
+                 "indicators on gearbox/indicators and /diagnostics")
+
+    def abandon(self) -> int:
+        """Another node refused its input before anything ran: nothing to report."""
+        return 2
+
+    def close(self) -> int:
+        """On shutdown: what was analysed (the counterpart of the recorder's line)."""
+        print(f"diagnostics: {self.blocks} blocks, {self.windows} windows, {self.gap_count} "
+              f"gap(s) ({self.missing_samples} samples missing)", file=sys.stderr)
+        return 0
 
     # --- parameters -------------------------------------------------------------
     def _make_monitor(self, window_s, hop_s, win, n_h, n_sb):
@@ -97,25 +125,35 @@ class DiagnosticsNode(Node):
                              f"and threshold_error ({len(error)}) must have equal lengths")
         return {n: (float(w), float(e)) for n, w, e in zip(names, warn, error)}
 
-    def _validate(self, params) -> SetParametersResult:
-        cur = {n: self.get_parameter(n).value for n in (
-            "window_s", "hop_s", "window", "n_harmonics", "n_sidebands", "threshold_names",
-            "threshold_warn", "threshold_error")}
-        cur.update({p.name: p.value for p in params})
+    def _check(self, cur: dict) -> str | None:
+        """None if these values of LIVE_CHECKED work together, else why not."""
         if cur["window"] not in WINDOWS:
-            return SetParametersResult(successful=False, reason=(
-                f"window = {cur['window']!r} is not allowed: one of {', '.join(WINDOWS)}"))
+            return f"window = {cur['window']!r} is not allowed: one of {', '.join(WINDOWS)}"
         slow = self.gear.slower_shaft_hz(self.pinion_hz)
         need = minimum_window(slow)
         if 0 < cur["window_s"] < need or cur["window_s"] < 0:
-            return SetParametersResult(successful=False, reason=(
-                f"window_s = {cur['window_s']:g} is too short to resolve sidebands at "
-                f"{slow:.2f} Hz: it needs at least {need:.3f} s"))
+            return (f"window_s = {cur['window_s']:g} is not allowed: too short to resolve "
+                    f"sidebands at {slow:.2f} Hz, it needs at least {need:.3f} s (or 0: "
+                    "automatic)")
         try:
             self._thresholds(cur["threshold_names"], cur["threshold_warn"],
                              cur["threshold_error"])
         except ValueError as e:
-            return SetParametersResult(successful=False, reason=str(e))
+            return str(e)
+        known = IndicatorEngine(self.gear, int(cur["n_harmonics"]),
+                                int(cur["n_sidebands"])).names()
+        unknown = [n for n in cur["threshold_names"] if n not in known]
+        if unknown:
+            return (f"threshold_names = {list(cur['threshold_names'])!r} is not allowed: "
+                    f"{unknown[0]!r} is not an indicator; they are " + ", ".join(known))
+        return None
+
+    def _validate(self, params) -> SetParametersResult:
+        cur = {n: self.get_parameter(n).value for n in LIVE_CHECKED}
+        cur.update({p.name: p.value for p in params})
+        reason = self._check(cur)
+        if reason:
+            return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
 
     def _apply(self, params):
@@ -157,7 +195,10 @@ class DiagnosticsNode(Node):
         try:
             ev = self.monitor.feed(stamp_to_ns(msg.header.stamp), cols)
         except ValueError as e:
+            # e.g. the stream's speed makes the window too short: say so, and start
+            # the window afresh rather than compute on a half-updated buffer
             self.get_logger().error(str(e), throttle_duration_sec=10.0)
+            self.monitor.reset()
             return
         for stamp, n in ev.gaps:
             self.gap_count += 1

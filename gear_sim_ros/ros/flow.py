@@ -4,7 +4,9 @@ A consumer of a block stream (diagnostics, recorder, or a user's detector
 that opts in) publishes acknowledgements on ``<stream topic>/ack``: a
 one-row table (PointCloud2 convention) whose ``header.stamp`` is the stamp of
 the newest block it has processed, ``header.frame_id`` the consumer's fully
-qualified node name, and column ``blocks`` the number it has processed
+qualified node name followed by ``#`` and an id of the consumer in its
+process (so two consumers that share a node name stay apart), and column
+``blocks`` the number it has processed
 (0: hello, nothing yet). It sends one every ``every`` blocks and a heartbeat
 every second, so a producer started later learns of it within a second.
 
@@ -17,6 +19,7 @@ stream for good.
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -63,7 +66,8 @@ class FlowProducer:
                  for i in self.node.get_publishers_info_by_topic(self.topic)}
         now = time.monotonic()
         for name in list(self.window.consumers):
-            if name not in alive and now - self._last_heard.get(name, 0.0) > 2.0:
+            node_name = name.split("#", 1)[0]
+            if node_name not in alive and now - self._last_heard.get(name, 0.0) > 2.0:
                 self.window.drop(name)
                 self.node.get_logger().warning(
                     f"flow control: consumer {name} left the graph; the stream no longer "
@@ -82,7 +86,9 @@ class FlowProducer:
 class FlowConsumer:
     def __init__(self, node, stream_topic: str, every: int = 4):
         self.node = node
-        self.name = node.get_fully_qualified_name()
+        # the node's name for the graph check, and something of this process:
+        # two consumers that share a node name must not share one place in the window
+        self.name = f"{node.get_fully_qualified_name()}#{os.getpid()}.{id(self):x}"
         self.every = max(1, int(every))
         self.blocks = 0
         self._stamp = 0

@@ -27,9 +27,10 @@ def node_factories(record: bool = True, bus: LocalBus | None = None):
     from .recorder_node import RecorderNode
     from .simulator_node import SimulatorNode
     bus = bus or LocalBus(LOCAL_TOPICS)
-    # the recorder first: its output is checked (and created) before anything runs
-    return ([lambda: RecorderNode(bus=bus)] if record else []) + [
-        lambda: SimulatorNode(bus=bus), lambda: DiagnosticsNode(bus=bus)]
+    # the cheap checks first: the diagnostics' parameters, then the recorder's
+    # output (created now), and only then the simulator, which settles
+    return [lambda: DiagnosticsNode(bus=bus)] + (
+        [lambda: RecorderNode(bus=bus)] if record else []) + [lambda: SimulatorNode(bus=bus)]
 
 
 def main(argv=None):

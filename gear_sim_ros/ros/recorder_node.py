@@ -32,7 +32,7 @@ from .flow import FlowConsumer
 from .messages import diagnostic_array, message_class, status
 from .params import declare
 from .qos import CONDITION_QOS, CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
-from .runner import node_main
+from .runner import announce, node_main
 
 #: message class and subscription QoS of the topics the recorder knows
 KNOWN = {
@@ -142,28 +142,34 @@ class RecorderNode(Node):
                                  split_bytes=int(g("split_size_mb") * 1e6),
                                  split_seconds=float(g("split_duration_s")))
         self.writer.open()
-        self.output = output
-        self.bus = bus
-        self.subs = {}
-        self._pending = []
-        self.account = StreamAccount()
-        self._vib = self.resolve_topic_name("gearbox/vibration")
-        self._cond = self.resolve_topic_name("gearbox/condition")
-        self._end = self.resolve_topic_name("gearbox/stream_end")
-        self.failed = None
-        self._closed = False
-        self.flow = None
-        self.pub_diag = TeePublisher(self, DiagnosticArray, "/diagnostics", EVENTS_QOS, bus)
-        for topic in g("topics"):
-            self._subscribe(topic)
-        if self._vib in self.subs and self.subs[self._vib] == "dds":
-            # a simulator (or replay) in another process waits for this recorder
-            self.flow = FlowConsumer(self, self._vib)
-        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if self._pending:
-            self.create_timer(1.0, self._retry, clock=self.steady)
-        self.create_timer(1.0, self._status, clock=self.steady)
-        self.get_logger().info(f"recording {len(self.subs)} topic(s) to {output}")
+        try:
+            self.output = output
+            self.bus = bus
+            self.subs = {}
+            self._pending = []
+            self.account = StreamAccount()
+            self._vib = self.resolve_topic_name("gearbox/vibration")
+            self._cond = self.resolve_topic_name("gearbox/condition")
+            self._end = self.resolve_topic_name("gearbox/stream_end")
+            self.failed = None
+            self._closed = False
+            self.flow = None
+            self.pub_diag = TeePublisher(self, DiagnosticArray, "/diagnostics", EVENTS_QOS, bus)
+            for topic in g("topics"):
+                self._subscribe(topic)
+            if self._vib in self.subs and self.subs[self._vib] == "dds":
+                # a simulator (or replay) in another process waits for this recorder
+                self.flow = FlowConsumer(self, self._vib)
+            self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+            if self._pending:
+                self.create_timer(1.0, self._retry, clock=self.steady)
+            self.create_timer(1.0, self._status, clock=self.steady)
+        except BaseException:
+            # a stop (or an error) while the node is still being built: the file
+            # exists already, so finish it rather than leave it without a footer
+            self.writer.close()
+            raise
+        announce(self, f"recording {len(self.subs)} topic(s) to {output}")
 
     def _subscribe(self, topic: str):
         resolved = self.resolve_topic_name(topic)
@@ -249,6 +255,16 @@ class RecorderNode(Node):
                     f"{self.account.describe()}, {self.writer.total} messages in "
                     f"{self.output}{pend}", values)
         self.pub_diag.publish(diagnostic_array(self, [st]))
+
+    def abandon(self) -> int:
+        """Another node of the process refused its input before anything ran:
+        remove the file this recorder created if it holds nothing."""
+        self._closed = True
+        self.writer.close()
+        if self.writer.total == 0:
+            for f in self.writer.files:
+                f.unlink(missing_ok=True)
+        return 2
 
     def close(self) -> int:
         """Finish the file; called on shutdown (Ctrl-C, SIGTERM) and on errors.

@@ -12,6 +12,7 @@ then runs on the recording as it did on the live simulator.
 from __future__ import annotations
 
 import argparse
+import itertools
 import struct
 import sys
 import time
@@ -106,10 +107,23 @@ class ReplayNode(Node):
         self._file = open(self.path, "rb")
         reader = make_reader(self._file)
         summary = reader.get_summary()
-        t0 = summary.statistics.message_start_time if summary and summary.statistics else 0
+        stats = summary.statistics if summary else None
+        t0 = stats.message_start_time if stats else 0
+        if stats and self.start_s > (stats.message_end_time - t0) / 1e9:
+            raise RecordingError(
+                f"start = {self.start_s:g} is not allowed: {self.path} lasts "
+                f"{(stats.message_end_time - t0) / 1e9:.1f} s (of recording time)")
         self._t0 = t0 + int(self.start_s * 1e9)
-        self._iter = reader.iter_messages(topics=self.topic_names, starting_at=self._t0,
-                                          log_time_order=True)
+        # the condition in force at the start: the last one recorded before it
+        # (it is latched; skipping it would leave a consumer without its labels)
+        cond = [t for t in self.topic_names if t.rstrip("/").endswith("gearbox/condition")]
+        preamble = []
+        if self.start_s > 0 and cond:
+            for item in make_reader(self._file).iter_messages(
+                    topics=cond, end_time=self._t0, log_time_order=True):
+                preamble = [item]
+        self._iter = itertools.chain(preamble, reader.iter_messages(
+            topics=self.topic_names, starting_at=self._t0, log_time_order=True))
         self._wall0 = time.monotonic()
         self._next = next(self._iter, None)
 

@@ -11,6 +11,19 @@ from .. import stopping
 from ..errors import GearSimError
 
 
+#: start-up lines of nodes being built: held until every node of the process is
+#: built, so that bad input to the last one is the only line printed
+_held: list | None = None
+
+
+def announce(node, text: str) -> None:
+    """Log a node's start-up line, once every node of the process has been built."""
+    if _held is None:
+        node.get_logger().info(text)
+    else:
+        _held.append((node, text))
+
+
 def _one_line(e: BaseException) -> str:
     text = str(e).strip().splitlines()
     return text[0] if text else type(e).__name__
@@ -37,15 +50,20 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
     except Exception as e:      # e.g. a missing or malformed --params-file: rcl's message
         print(f"{prog}: error: {_rcl_reason(e)}", file=sys.stderr)
         return 2
+    global _held
     nodes = []
     code = 0
     executor = SingleThreadedExecutor()
     try:
+        _held = []
         for make in node_factories:
             if stopping.requested():
                 break
             nodes.append(make())
             executor.add_node(nodes[-1])
+        held, _held = _held, None
+        for node, text in held:
+            node.get_logger().info(text)
         if not stopping.requested():
             executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -63,12 +81,15 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
         if rclpy.ok() and not stopping.requested():
             raise
     finally:
+        _held = None
         try:
             executor.shutdown(timeout_sec=1.0)
         except Exception:
             pass
         for n in reversed(nodes):
-            close = getattr(n, "close", None)
+            # after bad input nothing ran: a node may take back what it made
+            close = getattr(n, "abandon", None) if code == 2 else None
+            close = close or getattr(n, "close", None)
             if close:
                 c = close()
                 code = max(code, c or 0)

@@ -45,7 +45,7 @@ from .messages import FloatTable, condition_columns, diagnostic_array, status, t
     time_msg
 from .params import declare
 from .qos import CONDITION_QOS, CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
-from .runner import node_main
+from .runner import announce, node_main
 
 TRUTH = ("pinion_speed", "gear_speed", "mesh_force", "transmission_error", "mesh_stiffness",
          "friction_force")
@@ -97,6 +97,7 @@ class SimulatorNode(Node):
         self.wait_for = int(self.get_parameter("wait_for_subscribers").value)
         self._waiting_since = time.monotonic() if self.wait_for else None
         self._grace_until = None
+        self._said_waiting = False
         self._started = False
         self.finished = False
         # settle (this also loads the compiled kernel now, not in the first tick)
@@ -134,8 +135,8 @@ class SimulatorNode(Node):
         self.timer = self.create_timer(self._period(), self._tick, clock=self.steady)
         self.diag_timer = self.create_timer(1.0, self._diagnostics, clock=self.steady)
         c = self.sim.condition.describe()
-        self.get_logger().info(
-            f"simulating at {self.fs:g} Hz, {self.block_size} samples per block, "
+        announce(
+            self, f"simulating at {self.fs:g} Hz, {self.block_size} samples per block, "
             + (f"real_time_factor {self.rtf:g}" if self.rtf else
                "as fast as the consumers allow") + f"; friction {c['friction_model']}, tooth "
             f"{c['broken_tooth']} severity {c['severity']:g}, {c['speed_rpm']:g} rpm, "
@@ -203,8 +204,12 @@ class SimulatorNode(Node):
             now = time.monotonic()
             matched = self.pub_vib.get_subscription_count()
             if matched < self.wait_for and now - self._waiting_since < 10.0:
+                if not self._said_waiting:
+                    self._said_waiting = True
+                    self.get_logger().info(f"waiting up to 10 s for {self.wait_for} "
+                                           f"subscriber(s) of {self.pub_vib.topic_name}")
                 return
-            if matched < self.wait_for:
+            if matched < self.wait_for and self._grace_until is None:
                 self.get_logger().warning(f"starting with {matched} of {self.wait_for} "
                                           "expected subscribers after 10 s")
             # flow-controlled consumers say hello as soon as their ack link is up,
