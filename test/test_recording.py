@@ -293,6 +293,11 @@ def test_truncated_and_wrong_topic_files(recording, tmp_path):
     (["pipeline", "--ros-args", "-p", "output:=FILE/run.mcap"], "is not a folder"),
     (["recorder", "--ros-args", "-p", "output:=/nonexistent/dir/run.mcap"], "does not exist"),
     (["recorder", "--ros-args", "-p", "compression:=gzip"], "gzip"),
+    (["pipeline", "--ros-args", "-p", "window_s:=0.1"], "window_s = 0.1"),
+    (["pipeline", "--ros-args", "-p", "severity:=1.5"], "severity = 1.5"),
+    (["diagnostics", "--ros-args", "-p", "threshold_warn:=[1.0]"], "equal lengths"),
+    (["diagnostics", "--ros-args", "-p", "threshold_names:=[fm5,ser_1]"], "'fm5'"),
+    (["diagnostics", "--ros-args", "-p", "channels:=[foo]"], "channels"),
 ])
 def test_bad_node_input_is_one_line_and_nothing_runs(args, fragment, tmp_path):
     a_file = tmp_path / "plain.txt"
@@ -301,6 +306,8 @@ def test_bad_node_input_is_one_line_and_nothing_runs(args, fragment, tmp_path):
     bad_yaml.write_text("gear_simulator: [ros__parameters: {severity: 0.5\n")
     args = [str(bad_yaml) if a == "MALFORMED" else a.replace("FILE", str(a_file))
             for a in args]
+    if args[0] == "pipeline" and not any(a.startswith("output:=") for a in args):
+        args += ["-p", f"output:={tmp_path / 'run.mcap'}"]
     r = gear_sim(*args, timeout=120)
     assert r.returncode == 2, r.stderr
     lines = [x for x in r.stderr.strip().splitlines() if x.strip()]
