@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .analysis.spectrum import WINDOWS
 from .config import GEOMETRY_KEYS, MODEL_KEYS, SAMPLING_KEYS
 from .physics.friction import FRICTION_MODELS
 from .physics.model import RPM, Condition
@@ -121,7 +122,7 @@ DIAGNOSTICS = (
               "to resolve its sidebands; 0: automatic, whole turns of both shafts", 0.0, 60.0,
               default=1.0),
     ParamSpec("hop_s", float, "time between windows, s", 0.01, 600.0, default=0.5),
-    ParamSpec("window", str, "FFT window", choices=("hann", "flattop", "rect"),
+    ParamSpec("window", str, "FFT window", choices=WINDOWS,
               default="hann"),
     ParamSpec("n_harmonics", int, "mesh harmonics analysed", 1, 10, default=3),
     ParamSpec("n_sidebands", int, "sidebands per side reported", 1, 6, default=3),

@@ -24,6 +24,10 @@ import numpy as np
 
 from .errors import GearSimError
 
+#: the accelerometer columns of the vibration stream (m/s^2): x off the line of
+#: action, y along it, z axial, at the pinion's and the gear's bearings
+ACC_COLUMNS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
+
 # sensor_msgs/PointField datatype constants
 INT8, UINT8, INT16, UINT16, INT32, UINT32, FLOAT32, FLOAT64 = range(1, 9)
 _TO_NUMPY = {INT8: "i1", UINT8: "u1", INT16: "i2", UINT16: "u2", INT32: "i4",

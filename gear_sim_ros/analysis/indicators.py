@@ -233,7 +233,7 @@ class IndicatorEngine:
         if n / fs < need * (1 - 1e-9):
             raise ValueError(f"window of {n / fs:.3f} s is too short to resolve sidebands at "
                              f"{slow:.2f} Hz: it needs at least "
-                             f"{need:.3f} s ({math.ceil(need * fs)} samples)")
+                             f"{need:.3f} s ({math.ceil(need * fs - 1e-6)} samples)")
 
     def line_frequencies(self, pinion_hz: float) -> np.ndarray:
         """(n_harmonics, 13): k f_m + n f_r for n = -6..6 (column 6 is the mesh line)."""

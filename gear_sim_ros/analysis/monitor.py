@@ -16,11 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..table import GapDetector
+from ..table import ACC_COLUMNS, GapDetector
 from .fast import unwrapped_span
 from .indicators import GearSpec, IndicatorEngine, minimum_window, synchronous_window
 
-ACC_CHANNELS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
+#: the channels analysed by default: every accelerometer column of the stream
+ACC_CHANNELS = ACC_COLUMNS
 
 
 @dataclass

@@ -25,6 +25,10 @@ import numpy as np
 from ..errors import ParameterError, check_range
 from .geometry import GearGeometry
 
+#: allowed constant mu of the coulomb model (the ROS parameter also takes a
+#: negative value, meaning "the mean EHL mu", the paper's choice)
+COULOMB_MU_RANGE = (0.0, 0.5)
+
 FRICTION_MODELS = ("none", "coulomb", "ehl")
 
 # Xu et al. (2007), Table 3 (coefficients b1..b9).

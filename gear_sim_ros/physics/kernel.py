@@ -35,6 +35,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..table import ACC_COLUMNS as _TABLE_ACC_COLUMNS
+
 DOF = ("motor", "pinion", "gear", "load", "x_p", "x_g", "y_p", "y_g", "z_p", "z_g")
 
 # indices into the parameter vector P
@@ -44,11 +46,12 @@ DOF = ("motor", "pinion", "gear", "load", "x_p", "x_g", "y_p", "y_g", "z_p", "z_
  P_RB1, P_RB2, P_CB, P_SB, P_CMR,
  P_M0, P_TL, P_KP, P_KI, P_NPAR) = range(32)
 
-#: ground-truth columns the kernel writes per sample
-TRUTH_COLUMNS = ("pinion_angle", "gear_angle", "pinion_speed_dev", "gear_speed_dev",
-                 "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
-#: acceleration columns (m/s^2)
-ACC_COLUMNS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
+#: what the kernel writes per sample, before the simulator turns the speed
+#: deviations into speeds (its TRUTH_COLUMNS are the published names)
+KERNEL_TRUTH = ("pinion_angle", "gear_angle", "pinion_speed_dev", "gear_speed_dev",
+                "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
+#: acceleration columns (m/s^2), in the degrees of freedom _ACC_DOF
+ACC_COLUMNS = _TABLE_ACC_COLUMNS
 _ACC_DOF = (4, 6, 8, 5, 7, 9)
 
 TWO_PI = 2.0 * math.pi

@@ -44,8 +44,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, check_range
-from .friction import (Lubricant, check_friction_model, mean_ehl_mu, mu_along_path,
-                       path_kinematics)
+from .friction import (COULOMB_MU_RANGE, Lubricant, check_friction_model, mean_ehl_mu,
+                       mu_along_path, path_kinematics)
 from .geometry import GearGeometry
 
 #: columns of the table the integrator reads
@@ -164,7 +164,7 @@ def build_mesh_table(geom: GearGeometry, *, k0: float, friction_model: str,
     check_range("normal_load [N]", normal_load, 0.0, None, low_open=True)
     check_range("per_mesh", per_mesh, 8, 4096, integer=True)
     if coulomb_mu is not None:
-        check_range("coulomb_mu", coulomb_mu, 0.0, 1.0)
+        check_range("coulomb_mu", coulomb_mu, *COULOMB_MU_RANGE)
     broken_tooth = int(broken_tooth)
 
     sinb = math.sin(geom.base_helix_angle)

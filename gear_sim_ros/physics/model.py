@@ -11,13 +11,13 @@ edge (``speed_rpm``, ``viscosity_mpas``...).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ParameterError, check_range
 from . import kernel as K
-from .friction import Lubricant, check_friction_model
+from .friction import COULOMB_MU_RANGE, Lubricant, check_friction_model
 from .geometry import GearGeometry
 
 RPM = 2.0 * math.pi / 60.0
@@ -111,7 +111,7 @@ class Condition:
         "load_torque": (0.5, 500.0),
         "viscosity": (1e-3, 2.0),
         "roughness": (0.0, 3e-6),
-        "coulomb_mu": (0.0, 0.5),
+        "coulomb_mu": COULOMB_MU_RANGE,
         "sensor_noise": (0.0, 1e4),
     }
 
@@ -269,7 +269,3 @@ def spectral_radius(P: np.ndarray, mean_row: np.ndarray) -> float:
     """Largest |eigenvalue| of the mean system [rad/s] (what limits an explicit step)."""
     A, _ = linearised_system(P, mean_row)
     return float(np.max(np.abs(np.linalg.eigvals(A))))
-
-
-def as_dict(obj) -> dict:
-    return asdict(obj)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_range
 from . import kernel as K
-from .mesh import MeshTable, build_mesh_table
+from .mesh import build_mesh_table
 from .model import (Condition, ModelParams, natural_frequencies, nominal_normal_load,
                     parameter_vector, spectral_radius, static_equilibrium)
 
@@ -27,7 +27,7 @@ RK4_STABLE_OMEGA_H = 2.5
 #: ground truth columns of a block (SI: rad, rad/s, N, m, N/m)
 TRUTH_COLUMNS = ("pinion_angle", "gear_angle", "pinion_speed", "gear_speed",
                  "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
-ACC_COLUMNS = K.ACC_COLUMNS
+ACC_COLUMNS = K.ACC_COLUMNS       # the table convention's names (gear_sim_ros.table)
 
 
 @dataclass
@@ -204,7 +204,8 @@ class GearboxSimulator:
         """Group delay [s] of the accelerometer channels behind the ground truth.
 
         Like a real DAQ, the virtual accelerometers low-pass filter before
-        decimating (linear phase, flat to 0.35 fs, 80 dB above 0.65 fs); the
+        decimating (linear phase, flat to 0.35 fs, -66 dB at 0.65 fs and below
+        beyond, -100 dB near fs); the
         filter delays them by a constant number of samples.
         """
         return (self._taps.size - 1) / 2 / (self.params.substeps * self.params.sample_rate)
@@ -213,6 +214,3 @@ class GearboxSimulator:
     def state(self) -> np.ndarray:
         """Copy of the state vector (deviations from nominal rotation)."""
         return self._y.copy()
-
-    def mesh_table(self) -> MeshTable:
-        return self.table

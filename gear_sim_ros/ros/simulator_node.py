@@ -35,7 +35,7 @@ from sensor_msgs.msg import PointCloud2
 from ..config import CONDITION_KEYS, NODE, parse_parameters, read_parameters
 from ..errors import GearSimError
 from ..parameters import STREAM, check_value, condition_specs, fixed_specs
-from ..physics.simulator import ACC_COLUMNS, GearboxSimulator
+from ..physics.simulator import ACC_COLUMNS, TRUTH_COLUMNS, GearboxSimulator
 from ..scenario import Scenario
 from ..stream import VibrationStream
 from ..table import stamp_ns
@@ -47,8 +47,9 @@ from .params import declare
 from .qos import CONDITION_QOS, CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import announce, node_main
 
-TRUTH = ("pinion_speed", "gear_speed", "mesh_force", "transmission_error", "mesh_stiffness",
-         "friction_force")
+#: the ground-truth topic's columns: the simulator's truth but the angles (those
+#: travel with the vibration)
+TRUTH = tuple(c for c in TRUTH_COLUMNS if not c.endswith("_angle"))
 VIBRATION = FloatTable((*ACC_COLUMNS, "pinion_angle", "gear_angle"))
 TRUTH_TABLE = FloatTable(TRUTH)
 #: shortest timer period at real time (a 512-sample block lasts 10 ms, so the
