@@ -59,7 +59,8 @@ setup(
         # the tests also build the package the ament way and read recordings
         # with an independent implementation
         # wheel: lets the packaging test build the package without fetching build tools
-        "test": ["pytest", "rosbags", "wheel", "colcon-core", "colcon-ros",
+        # ruff: pyflakes, pycodestyle and isort rules (ruff.toml), run by the test command
+        "test": ["pytest", "ruff", "rosbags", "wheel", "colcon-core", "colcon-ros",
                  "colcon-python-setup-py",
                  "colcon-package-selection", "colcon-library-path"],
     },

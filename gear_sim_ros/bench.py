@@ -244,6 +244,7 @@ def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
     import subprocess
     import sys
     import tempfile
+
     from .recording.reader import iter_messages, topics
     from .table import GapDetector, stamp_to_ns
     fs, block = 51200.0, 512
@@ -342,6 +343,7 @@ def run_overload_benchmark(seconds: float = 30.0):
     import subprocess
     import sys
     import tempfile
+
     from .recording.reader import iter_messages
     from .table import GapDetector, stamp_to_ns
     env = dict(os.environ)

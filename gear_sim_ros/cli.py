@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from .errors import GearSimError, ParameterError
-from .ros.help import NODE_COMMANDS, node_help   # plain text: loads no rclpy
+from .ros.help import NODE_COMMANDS, node_help  # plain text: loads no rclpy
 
 
 def _study_parser(p: argparse.ArgumentParser):

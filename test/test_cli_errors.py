@@ -24,6 +24,7 @@ def write_recording(path, seconds, drop_blocks=()):
     ``seconds`` of simulated vibration in blocks of 512, without the blocks
     whose indices are in ``drop_blocks``. Returns the sample rate."""
     from rclpy.serialization import serialize_message
+
     from gear_sim_ros.config import load_config
     from gear_sim_ros.physics.simulator import ACC_COLUMNS, GearboxSimulator
     from gear_sim_ros.recording.writer import McapWriter
@@ -227,6 +228,7 @@ def test_welch_of_stretches_is_free_of_the_splice():
 
 def test_trend_lines_break_between_windows_not_one_hop_apart():
     from types import SimpleNamespace
+
     from gear_sim_ros.analysis.offline import trend_breaks
     fs = 51200.0
     win = lambda t0: SimpleNamespace(t_start=t0)  # noqa: E731

@@ -64,6 +64,7 @@ def slow_consumer_run(acknowledge: bool, seconds=3.0, sleep_s=0.015):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from sensor_msgs.msg import PointCloud2
+
     from gear_sim_ros.ros.flow import FlowConsumer
     from gear_sim_ros.ros.qos import STREAM_QOS
     from gear_sim_ros.table import GapDetector, stamp_to_ns
@@ -167,6 +168,7 @@ def test_recorder_exits_3_on_an_incomplete_recording(tmp_path):
     import numpy as np
     from rclpy.node import Node
     from sensor_msgs.msg import PointCloud2
+
     from gear_sim_ros.ros.messages import table_msg
     from gear_sim_ros.ros.qos import STREAM_QOS
     out = tmp_path / "gap.mcap"

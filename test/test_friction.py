@@ -3,8 +3,13 @@ import math
 import numpy as np
 import pytest
 
-from gear_sim_ros.physics.friction import (Lubricant, mean_ehl_mu, mu_along_path, mu_ehl,
-                                           path_kinematics)
+from gear_sim_ros.physics.friction import (
+    Lubricant,
+    mean_ehl_mu,
+    mu_along_path,
+    mu_ehl,
+    path_kinematics,
+)
 
 SPEED = 1500 * 2 * math.pi / 60
 

@@ -3,12 +3,23 @@ import math
 import numpy as np
 import pytest
 
-from gear_sim_ros.analysis.indicators import (MIN_SIDEBAND_BINS, GearSpec, IndicatorEngine,
-                                              NA4History, kurtosis, minimum_window,
-                                              normalised_moment, synchronous_window, tsa,
-                                              tsa_metrics)
-from gear_sim_ros.analysis.spectrum import (amplitude_spectrum, interpolated_peak,
-                                            welch_amplitude_spectrum)
+from gear_sim_ros.analysis.indicators import (
+    MIN_SIDEBAND_BINS,
+    GearSpec,
+    IndicatorEngine,
+    NA4History,
+    kurtosis,
+    minimum_window,
+    normalised_moment,
+    synchronous_window,
+    tsa,
+    tsa_metrics,
+)
+from gear_sim_ros.analysis.spectrum import (
+    amplitude_spectrum,
+    interpolated_peak,
+    welch_amplitude_spectrum,
+)
 
 FS = 51200.0
 GEAR = GearSpec(58, 47)

@@ -205,8 +205,7 @@ def arguments_of(ld):
 def parameter_types(executable: str) -> dict:
     """name -> type of every parameter the node behind ``executable`` declares."""
     from gear_sim_ros.config import read_parameters
-    from gear_sim_ros.parameters import (DIAGNOSTICS, RECORDER, STREAM, condition_specs,
-                                         fixed_specs)
+    from gear_sim_ros.parameters import DIAGNOSTICS, RECORDER, STREAM, condition_specs, fixed_specs
     values, _ = read_parameters(None)
     if executable == "simulator":
         teeth = int(values["geometry"]["teeth_pinion"])

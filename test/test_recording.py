@@ -147,6 +147,7 @@ def test_replay_through_diagnostics_gives_the_live_indicators(recording):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from sensor_msgs.msg import PointCloud2
+
     from gear_sim_ros.ros.diagnostics_node import DiagnosticsNode
     from gear_sim_ros.ros.replay_node import ReplayNode
     ctx = rclpy.Context()
@@ -359,6 +360,7 @@ def test_replay_from_a_start_time_gives_the_condition_in_force(recording):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from sensor_msgs.msg import PointCloud2
+
     from gear_sim_ros.ros.qos import CONDITION_QOS
     from gear_sim_ros.ros.replay_node import ReplayNode
     ctx = rclpy.Context()

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from sensor_msgs.msg import PointCloud2  # noqa: E402
 
 from gear_sim_ros.ros.diagnostics_node import DiagnosticsNode  # noqa: E402
@@ -237,8 +237,8 @@ def test_diagnostics_reject_a_window_too_short_and_go_stale(graph):
 
 
 def test_diagnostics_detect_a_dropped_block(graph):
-    from gear_sim_ros.physics.simulator import GearboxSimulator
     from gear_sim_ros.config import load_config
+    from gear_sim_ros.physics.simulator import GearboxSimulator
     from gear_sim_ros.ros.messages import table_msg
     diag = graph.add(DiagnosticsNode(context=graph.ctx, parameter_overrides=[
         Parameter("window_s", value=0.5), Parameter("hop_s", value=0.25)]))

@@ -44,8 +44,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, check_range
-from .friction import (COULOMB_MU_RANGE, Lubricant, check_friction_model, mean_ehl_mu,
-                       mu_along_path, path_kinematics)
+from .friction import (
+    COULOMB_MU_RANGE,
+    Lubricant,
+    check_friction_model,
+    mean_ehl_mu,
+    mu_along_path,
+    path_kinematics,
+)
 from .geometry import GearGeometry
 
 #: columns of the table the integrator reads

@@ -15,8 +15,15 @@ import numpy as np
 from ..errors import ParameterError, check_range
 from . import kernel as K
 from .mesh import build_mesh_table
-from .model import (Condition, ModelParams, natural_frequencies, nominal_normal_load,
-                    parameter_vector, spectral_radius, static_equilibrium)
+from .model import (
+    Condition,
+    ModelParams,
+    natural_frequencies,
+    nominal_normal_load,
+    parameter_vector,
+    spectral_radius,
+    static_equilibrium,
+)
 
 #: group delay of the accelerometers' anti-alias filter, in output samples
 ANTIALIAS_DELAY_SAMPLES = 8

@@ -40,7 +40,6 @@ from .params import declare
 from .qos import CONDITION_QOS, EVENTS_QOS, STREAM_QOS
 from .runner import announce, node_main
 
-
 #: parameters checked together, at start-up and at every live change
 LIVE_CHECKED = ("window_s", "hop_s", "window", "n_harmonics", "n_sidebands", "threshold_names",
                 "threshold_warn", "threshold_error")

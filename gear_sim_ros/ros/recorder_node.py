@@ -31,7 +31,7 @@ from .bus import TeePublisher
 from .flow import FlowConsumer
 from .messages import diagnostic_array, message_class, status
 from .params import declare
-from .qos import CONDITION_QOS, CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
+from .qos import CLOCK_QOS, CONDITION_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import announce, node_main
 
 #: message class and subscription QoS of the topics the recorder knows

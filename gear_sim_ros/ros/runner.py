@@ -10,7 +10,6 @@ import rclpy
 from .. import stopping
 from ..errors import GearSimError
 
-
 #: start-up lines of nodes being built: held until every node of the process is
 #: built, so that bad input to the last one is the only line printed
 _held: list | None = None

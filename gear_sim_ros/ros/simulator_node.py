@@ -41,10 +41,9 @@ from ..stream import VibrationStream
 from ..table import stamp_ns
 from .bus import TeePublisher
 from .flow import FlowProducer
-from .messages import FloatTable, condition_columns, diagnostic_array, status, table_msg, \
-    time_msg
+from .messages import FloatTable, condition_columns, diagnostic_array, status, table_msg, time_msg
 from .params import declare
-from .qos import CONDITION_QOS, CLOCK_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
+from .qos import CLOCK_QOS, CONDITION_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import announce, node_main
 
 #: the ground-truth topic's columns: the simulator's truth but the angles (those
