@@ -60,20 +60,16 @@ def gear_sim_popen(*args):
 def slow_consumer_run(acknowledge: bool, seconds=3.0, sleep_s=0.015):
     """A simulator process as fast as it can go (real_time_factor 0), and a consumer
     here that needs ``sleep_s`` per block; returns (blocks received, gaps, sim stderr)."""
-    rclpy = pytest.importorskip("rclpy")
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
+    pytest.importorskip("rclpy")
+    from ros_graph import Graph
     from sensor_msgs.msg import PointCloud2
 
     from gear_sim_ros.ros.flow import FlowConsumer
     from gear_sim_ros.ros.qos import STREAM_QOS
     from gear_sim_ros.table import GapDetector, stamp_to_ns
 
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    ex = SingleThreadedExecutor(context=ctx)
-    node = Node("slow_consumer", context=ctx)
-    ex.add_node(node)
+    g = Graph()
+    node = g.node("slow_consumer")
     flow = FlowConsumer(node, "gearbox/vibration") if acknowledge else None
     gd = GapDetector(FS)
     got = []
@@ -94,7 +90,7 @@ def slow_consumer_run(acknowledge: bool, seconds=3.0, sleep_s=0.015):
         idle_since = None
         while time.monotonic() < deadline and len(got) < n:
             before = len(got)
-            ex.spin_once(timeout_sec=0.05)
+            g.ex.spin_once(timeout_sec=0.05)
             if sim.poll() is not None and len(got) == before:
                 idle_since = idle_since or time.monotonic()
                 if time.monotonic() - idle_since > 2.0:
@@ -105,9 +101,7 @@ def slow_consumer_run(acknowledge: bool, seconds=3.0, sleep_s=0.015):
     finally:
         if sim.poll() is None:
             sim.kill()
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=ctx)
+        g.close()
     return len(got), gd.gaps, n, sim.returncode, err
 
 
@@ -164,22 +158,18 @@ def test_simulator_and_recorder_in_two_processes_lose_nothing(tmp_path):
 @pytest.mark.system
 def test_recorder_exits_3_on_an_incomplete_recording(tmp_path):
     """A third-party publisher drops a block: counted, named, and the exit code says so."""
-    rclpy = pytest.importorskip("rclpy")
+    pytest.importorskip("rclpy")
     import numpy as np
-    from rclpy.node import Node
+    from diagnostic_msgs.msg import DiagnosticArray
+    from ros_graph import Graph
     from sensor_msgs.msg import PointCloud2
 
     from gear_sim_ros.ros.messages import table_msg
     from gear_sim_ros.ros.qos import STREAM_QOS
     out = tmp_path / "gap.mcap"
     rec = gear_sim_popen("recorder", "--ros-args", "-p", f"output:={out}")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    from diagnostic_msgs.msg import DiagnosticArray
-    from rclpy.executors import SingleThreadedExecutor
-    node = Node("third_party", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
+    g = Graph()
+    node = g.node("third_party")
     pub = node.create_publisher(PointCloud2, "gearbox/vibration", STREAM_QOS)
     seen = {}
 
@@ -199,17 +189,13 @@ def test_recorder_exits_3_on_an_incomplete_recording(tmp_path):
                 pub.publish(table_msg(cols, int(round(k * 512 * 1e9 / FS)), "gearbox"))
             time.sleep(0.01)
         # wait until the recorder has taken them all (it reports every second)
-        deadline = time.monotonic() + 60
-        while seen.get("blocks") != "19" and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.1)
+        g.spin_until(lambda: seen.get("blocks") == "19", timeout=60, step=0.1)
         assert seen.get("blocks") == "19", seen
         rec.send_signal(2)
         _o, err = rec.communicate(timeout=60)
     finally:
         if rec.poll() is None:
             rec.kill()
-        ex.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=ctx)
+        g.close()
     assert rec.returncode == 3, err
     assert "19 blocks, 1 gap(s) (512 samples missing): recording INCOMPLETE" in err

@@ -143,49 +143,30 @@ def test_offline_analysis_gives_the_live_values(recording, tmp_path):
 
 
 def test_replay_through_diagnostics_gives_the_live_indicators(recording):
-    rclpy = pytest.importorskip("rclpy")
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
+    pytest.importorskip("rclpy")
+    from ros_graph import Graph
     from sensor_msgs.msg import PointCloud2
 
     from gear_sim_ros.ros.diagnostics_node import DiagnosticsNode
     from gear_sim_ros.ros.replay_node import ReplayNode
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    ex = SingleThreadedExecutor(context=ctx)
-    nodes = []
+    g = Graph()
     try:
-        probe = Node("probe", context=ctx)
-        nodes.append(probe)
         got = []
-        probe.create_subscription(PointCloud2, "gearbox/indicators_replayed",
-                                  lambda m: got.append(read_columns(m)), 100)
-        diag = DiagnosticsNode(context=ctx, cli_args=[
-            "--ros-args", "-r", "gearbox/indicators:=gearbox/indicators_replayed"])
-        nodes.append(diag)
-        for n in (probe, diag):
-            ex.add_node(n)
+        g.node().create_subscription(PointCloud2, "gearbox/indicators_replayed",
+                                     lambda m: got.append(read_columns(m)), 100)
+        g.add(DiagnosticsNode(context=g.ctx, cli_args=[
+            "--ros-args", "-r", "gearbox/indicators:=gearbox/indicators_replayed"]))
         # the recording's log times are its wall times (taken at 3x real time), so
         # rate 1 replays at the pace the live diagnostics node saw
-        replay = ReplayNode(str(recording), rate=1.0,
-                            topic_names=["/gearbox/vibration", "/gearbox/condition"],
-                            context=ctx, shutdown_when_done=False)
-        nodes.append(replay)
-        ex.add_node(replay)
-        end = time.monotonic() + 60
-        while not replay.done and time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.01)
+        replay = g.add(ReplayNode(str(recording), rate=1.0,
+                                  topic_names=["/gearbox/vibration", "/gearbox/condition"],
+                                  context=g.ctx, shutdown_when_done=False))
+        g.spin_until(lambda: replay.done, timeout=60, step=0.01)
         # the tail: until the diagnostics have acknowledged every block
-        end = time.monotonic() + 30
-        while replay.flow.behind()[1] and time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.01)
-        for _ in range(50):
-            ex.spin_once(timeout_sec=0.01)
+        g.spin_until(lambda: not replay.flow.behind()[1], timeout=30, step=0.01)
+        g.spin_until(lambda: False, timeout=0.5, step=0.01)
     finally:
-        ex.shutdown()
-        for n in nodes:          # a node outliving its test would keep publishing
-            n.destroy_node()
-        rclpy.shutdown(context=ctx)
+        g.close()
     live = {round(float(c["t_start"][0]), 6): c
             for c in (read_columns(m) for *_x, m in
                       iter_messages(recording, ["/gearbox/indicators"]))}
@@ -356,39 +337,25 @@ def test_a_recording_made_with_other_gears_analyses_at_its_own_frequencies(tmp_p
 def test_replay_from_a_start_time_gives_the_condition_in_force(recording):
     """--start skips the latched condition messages before it: the replay sends the
     last one first, so a consumer knows the fault it is looking at."""
-    rclpy = pytest.importorskip("rclpy")
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
+    pytest.importorskip("rclpy")
+    from ros_graph import Graph
     from sensor_msgs.msg import PointCloud2
 
     from gear_sim_ros.ros.qos import CONDITION_QOS
     from gear_sim_ros.ros.replay_node import ReplayNode
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    ex = SingleThreadedExecutor(context=ctx)
-    nodes = []
+    g = Graph()
     try:
-        probe = Node("probe", context=ctx)
-        nodes.append(probe)
         got = []
-        probe.create_subscription(PointCloud2, "/gearbox/condition",
-                                  lambda m: got.append(read_columns(m)), CONDITION_QOS)
-        ex.add_node(probe)
+        g.node().create_subscription(PointCloud2, "/gearbox/condition",
+                                     lambda m: got.append(read_columns(m)), CONDITION_QOS)
         # recording time runs 3 x faster than stream time here: 15 s of it is 45 s
         # of stream, after the fault onset at 30 s
-        replay = ReplayNode(str(recording), rate=20.0, start_s=15.0, context=ctx,
-                            topic_names=["/gearbox/condition", "/gearbox/vibration"],
-                            shutdown_when_done=False)
-        nodes.append(replay)
-        ex.add_node(replay)
-        end = time.monotonic() + 30
-        while not got and time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.02)
+        g.add(ReplayNode(str(recording), rate=20.0, start_s=15.0, context=g.ctx,
+                         topic_names=["/gearbox/condition", "/gearbox/vibration"],
+                         shutdown_when_done=False))
+        g.spin_until(lambda: got, timeout=30)
         with pytest.raises(RecordingError, match="start = 1e"):
-            ReplayNode(str(recording), start_s=1e6, context=ctx)
+            ReplayNode(str(recording), start_s=1e6, context=g.ctx)
     finally:
-        ex.shutdown()
-        for n in nodes:
-            n.destroy_node()
-        rclpy.shutdown(context=ctx)
+        g.close()
     assert got and got[0]["severity"][0] == 1.0

@@ -1,7 +1,5 @@
 """The nodes in a real ROS graph: own rclpy Context, own domain, DDS on loopback."""
 
-import os
-import time
 from pathlib import Path
 
 import numpy as np
@@ -9,10 +7,9 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from ros_graph import Graph  # noqa: E402
 from sensor_msgs.msg import PointCloud2  # noqa: E402
 
 from gear_sim_ros.ros.diagnostics_node import DiagnosticsNode  # noqa: E402
@@ -23,39 +20,6 @@ from gear_sim_ros.table import GapDetector, read_columns, stamp_to_ns  # noqa: E
 ROOT = Path(__file__).resolve().parents[1]
 FS = 51200.0
 pytestmark = pytest.mark.ros
-
-
-class Graph:
-    """An isolated ROS graph for one test."""
-
-    def __init__(self, args=None):
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, args=args,
-                   domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.nodes = []
-
-    def add(self, node):
-        self.nodes.append(node)
-        self.ex.add_node(node)
-        return node
-
-    def probe(self):
-        return self.add(Node("probe", context=self.ctx))
-
-    def spin_until(self, cond, timeout=20.0):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.ex.spin_once(timeout_sec=0.02)
-            if cond():
-                return True
-        return False
-
-    def close(self):
-        self.ex.shutdown()
-        for n in self.nodes:
-            n.destroy_node()
-        rclpy.shutdown(context=self.ctx)
 
 
 @pytest.fixture
