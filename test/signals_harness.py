@@ -56,7 +56,6 @@ def stop_once(pattern: str, phase: str, out: Path, timeout: float = 120.0) -> di
     q: queue.Queue = queue.Queue()
     threading.Thread(target=_reader, args=(p.stderr, q), daemon=True).start()
     lines: list[str] = []
-    marker = {"startup": None, "settling": None, "stream": "simulating at"}[phase]
     deadline = time.monotonic() + timeout
     if phase == "startup":
         time.sleep(0.3)                 # python is up, rclpy/numba are loading
@@ -65,7 +64,7 @@ def stop_once(pattern: str, phase: str, out: Path, timeout: float = 120.0) -> di
         # loads and runs 0.5 s of simulated time) before it says "simulating at"
         while time.monotonic() < deadline and p.poll() is None and not out.exists():
             time.sleep(0.005)
-    else:
+    else:                               # stream: the simulator has started, then data flow
         while time.monotonic() < deadline:
             try:
                 line = q.get(timeout=0.5)
@@ -74,16 +73,14 @@ def stop_once(pattern: str, phase: str, out: Path, timeout: float = 120.0) -> di
             if line is None:
                 break
             lines.append(line)
-            if marker in line:
+            if "simulating at" in line:
                 break
-        if phase == "stream":
-            # blocks are flowing once the diagnostics have a first window (1 s of
-            # stream); wait for the recording file to grow instead of a fixed time
-            size0 = out.stat().st_size if out.exists() else 0
-            while time.monotonic() < deadline and p.poll() is None:
-                if out.exists() and out.stat().st_size > size0 + 200_000:
-                    break
-                time.sleep(0.05)
+        # wait for the recording file to grow instead of a fixed time
+        size0 = out.stat().st_size if out.exists() else 0
+        while time.monotonic() < deadline and p.poll() is None:
+            if out.exists() and out.stat().st_size > size0 + 200_000:
+                break
+            time.sleep(0.05)
     if p.poll() is None:
         if pattern == "sigint":
             p.send_signal(signal.SIGINT)
