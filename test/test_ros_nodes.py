@@ -291,3 +291,14 @@ def test_integers_in_a_parameters_file(tmp_path):
         assert sim.duration_s == 30.0
     finally:
         g.close()
+
+
+@pytest.mark.parametrize("frame_id", ["", "g", "gear", "gearbox", "gearbox_8", "rig1/gearbox"])
+def test_block_header_read_from_the_raw_bytes(frame_id):
+    """The recorder reads each block's stamp and width from its first bytes: the same
+    as deserialising, whatever the frame_id's length does to the alignment."""
+    from rclpy.serialization import serialize_message
+
+    from gear_sim_ros.ros.messages import cdr_stamp_and_width, table_msg
+    msg = table_msg({"pinion_y": np.zeros(37, np.float32)}, 1_234_567_890_123, frame_id)
+    assert cdr_stamp_and_width(serialize_message(msg)) == (1_234_567_890_123, 37)

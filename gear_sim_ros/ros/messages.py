@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import array
+import struct
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -27,6 +28,31 @@ def message_class(type_name: str):
         return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])
     except (ImportError, AttributeError):
         raise ValueError(f"message type {type_name} is not installed") from None
+
+
+def cdr_stamp_ns(data: bytes) -> int | None:
+    """``header.stamp`` [ns] of a serialised message that starts with a std_msgs/Header
+    (CDR: 4-byte encapsulation, then int32 sec, uint32 nanosec); None if too short."""
+    if len(data) < 12:
+        return None
+    order = "<" if data[1] & 1 else ">"
+    sec, nsec = struct.unpack_from(order + "iI", data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+def cdr_stamp_and_width(data: bytes) -> tuple[int, int] | None:
+    """``(header.stamp [ns], width)`` of a serialised PointCloud2, read from its first
+    bytes: what a recorder needs of every block, without deserialising the data."""
+    stamp = cdr_stamp_ns(data)
+    if stamp is None or len(data) < 16:
+        return None
+    order = "<" if data[1] & 1 else ">"
+    (n,) = struct.unpack_from(order + "I", data, 12)      # frame_id length, with its NUL
+    off = 4 + ((8 + 4 + n + 3) & ~3)                      # height: aligned to 4 in the payload
+    if len(data) < off + 8:
+        return None
+    _height, width = struct.unpack_from(order + "II", data, off)
+    return stamp, width
 
 
 def time_msg(ns: int) -> Time:

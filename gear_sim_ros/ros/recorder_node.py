@@ -29,7 +29,7 @@ from ..recording.writer import McapWriter, qos_profile, qos_yaml
 from ..table import GapDetector, read_columns, stamp_to_ns
 from .bus import TeePublisher
 from .flow import FlowConsumer
-from .messages import diagnostic_array, message_class, status
+from .messages import cdr_stamp_and_width, diagnostic_array, message_class, status
 from .params import declare
 from .qos import CLOCK_QOS, CONDITION_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import announce, node_main
@@ -220,7 +220,13 @@ class RecorderNode(Node):
             self.writer.add_channel(topic, type_name, offered_qos(profiles or [qos]))
         recv = info.get("received_timestamp") or time.time_ns()
         src = info.get("source_timestamp") or recv
-        if topic in (self._vib, self._cond, self._end):
+        if topic == self._vib:
+            # every block: the stamp and width from the first bytes, not a deserialisation
+            head = cdr_stamp_and_width(data)
+            if head is not None:
+                self._last_vib_stamp = head[0]
+                self.account.block(*head)
+        elif topic in (self._cond, self._end):
             self._account(topic, deserialize_message(data, PointCloud2))
         self._write(topic, data, recv, src)
         if topic == self._vib and self.flow is not None:

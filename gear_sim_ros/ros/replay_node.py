@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import struct
 import sys
 import time
 
@@ -26,19 +25,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from ..recording.errors import RecordingError
 from ..recording.reader import topics as recording_topics
 from .flow import FlowProducer
-from .messages import message_class
+from .messages import cdr_stamp_ns, message_class
 from .qos import STREAM_DEPTH
 from .runner import exit_now, run
-
-
-def _cdr_stamp_ns(data: bytes) -> int | None:
-    """``header.stamp`` of a serialised message that starts with a std_msgs/Header
-    (CDR: 4-byte encapsulation, then int32 sec, uint32 nanosec)."""
-    if len(data) < 12:
-        return None
-    order = "<" if data[1] & 1 else ">"
-    sec, nsec = struct.unpack_from(order + "iI", data, 4)
-    return sec * 1_000_000_000 + nsec
 
 
 def qos_from_metadata(text: str) -> QoSProfile:
@@ -155,7 +144,7 @@ class ReplayNode(Node):
                 self._held_since = None
             self._publisher(schema, channel).publish(bytes(message.data))
             if is_block:
-                stamp = _cdr_stamp_ns(message.data)
+                stamp = cdr_stamp_ns(message.data)
                 if stamp is not None:
                     self.flow.sent(stamp)
             self.published += 1
