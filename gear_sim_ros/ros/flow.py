@@ -73,6 +73,16 @@ class FlowProducer:
                     f"flow control: consumer {name} left the graph; the stream no longer "
                     "waits for it")
 
+    def shutdown_when_drained(self, timeout_s: float = 5.0):
+        """End the node's context once every consumer has acknowledged the tail of
+        the stream, or after ``timeout_s`` (a consumer that stopped answering)."""
+        deadline = time.monotonic() + timeout_s
+
+        def check():
+            if self.window.behind()[1] == 0 or time.monotonic() > deadline:
+                self.node.context.try_shutdown()
+        self.node.create_timer(0.05, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
     def sent(self, stamp_ns: int):
         self.window.sent(stamp_ns)
 

@@ -159,14 +159,10 @@ class ReplayNode(Node):
                 + (f"; held back by consumers for {self.held_s:.1f} s" if self.held_s else ""))
             if not self.shutdown_when_done:
                 return
-            # consumers in other processes get up to 5 s to acknowledge the tail
-            deadline = time.monotonic() + 5.0
-
-            def maybe_stop():
-                behind = self.flow.behind()[1] if self.flow else 0
-                if behind == 0 or time.monotonic() > deadline:
-                    self.context.try_shutdown()
-            self.create_timer(0.1, maybe_stop, clock=self.steady)
+            if self.flow is None:
+                self.context.try_shutdown()
+            else:   # consumers in other processes get up to 5 s to acknowledge the tail
+                self.flow.shutdown_when_drained(5.0)
 
     def close(self):
         if self._file:

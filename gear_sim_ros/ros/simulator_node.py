@@ -246,8 +246,7 @@ class SimulatorNode(Node):
         if sent:
             # once per tick, not per block: sim-time users need no more, and it is
             # one publish less per block
-            self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
-                                                                     self.fs))))
+            self._publish_clock()
         lag_s = (self._due_index() - self.sim.sample_index) / self.fs
         self.max_lag_s = max(self.max_lag_s, lag_s)
         if self.rtf and lag_s > max(4 * self.block_size / self.fs, 0.1):
@@ -260,6 +259,11 @@ class SimulatorNode(Node):
         else:
             self._behind_since = None
 
+    def _publish_clock(self):
+        """/clock: the simulated time after the last block published."""
+        self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
+                                                                 self.fs))))
+
     def _why_behind(self) -> str:
         if self._held_by:
             return f"held back by consumer {self._held_by}"
@@ -267,17 +271,11 @@ class SimulatorNode(Node):
 
     def _finish(self):
         self.finished = True
-        self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
-                                                                 self.fs))))
+        self._publish_clock()
         self.announce_end()
         self.get_logger().info(self.summary() + "; duration_s reached, shutting down")
         # consumers in other processes get up to 5 s to acknowledge the tail
-        deadline = time.monotonic() + 5.0
-
-        def maybe_stop():
-            if self.flow.behind()[1] == 0 or time.monotonic() > deadline:
-                self.context.try_shutdown()
-        self.create_timer(0.05, maybe_stop, clock=self.steady)
+        self.flow.shutdown_when_drained(5.0)
 
     def announce_end(self):
         """The stream's end, latched, so a lost tail is seen too: blocks published,
