@@ -154,3 +154,55 @@ class GapDetector:
         self._last = (stamp, width)
         self.blocks += 1
         return missing
+
+
+class StreamAccount:
+    """What arrived of a sample stream: blocks, gaps, missing samples, and whether
+    the end its producer announced was reached (the recorder's completeness check)."""
+
+    def __init__(self):
+        self.gaps = GapDetector()
+        self.missing = 0
+        self.blocks = 0
+        self.first = None           # stamp of the first block, ns
+        self.end_ns = None          # end (exclusive) of the last block, ns
+        self.announced_end_ns = None
+
+    def condition(self, cols):
+        if self.gaps.sample_rate is None and "sample_rate_hz" in cols:
+            self.gaps.sample_rate = float(cols["sample_rate_hz"][0])
+
+    def block(self, stamp: int, width: int):
+        self.blocks += 1
+        if self.first is None:
+            self.first = stamp
+        m = self.gaps.check(stamp, width)
+        if m > 0:
+            self.missing += m
+        if self.gaps.sample_rate:
+            self.end_ns = stamp + int(round(width * 1e9 / self.gaps.sample_rate))
+
+    def end(self, cols):
+        fs = float(cols["sample_rate_hz"][0])
+        if self.gaps.sample_rate is None:
+            self.gaps.sample_rate = fs
+        self.announced_end_ns = int(round(float(cols["end_sample_index"][0]) * 1e9 / fs))
+
+    @property
+    def lost_tail(self) -> int:
+        """Samples announced but not received after the last block."""
+        if self.announced_end_ns is None or self.end_ns is None or not self.gaps.sample_rate:
+            return 0
+        return max(0, int(round((self.announced_end_ns - self.end_ns) * self.gaps.sample_rate
+                                / 1e9)))
+
+    @property
+    def complete(self) -> bool:
+        return self.gaps.gaps == 0 and self.lost_tail == 0
+
+    def describe(self) -> str:
+        text = (f"{self.blocks} blocks, {self.gaps.gaps} gap(s) ({self.missing} samples "
+                "missing)")
+        if self.lost_tail:
+            text += f", {self.lost_tail} samples of the announced end missing"
+        return text

@@ -49,6 +49,25 @@ def test_unknown_or_stale_acks_only_register():
         FlowWindow(0)
 
 
+@pytest.mark.unit
+def test_stream_account_sees_a_gap_and_a_lost_tail():
+    """The recorder's completeness check, from stamps alone."""
+    from gear_sim_ros.table import StreamAccount
+    a = StreamAccount()
+    a.condition({"sample_rate_hz": [FS]})
+    for k in (0, 1, 3, 4):                              # block 2 lost
+        a.block(int(round(k * 512 * 1e9 / FS)), 512)
+    assert (a.blocks, a.gaps.gaps, a.missing, a.complete) == (4, 1, 512, False)
+    b = StreamAccount()
+    b.condition({"sample_rate_hz": [FS]})
+    for k in range(3):
+        b.block(int(round(k * 512 * 1e9 / FS)), 512)
+    assert b.complete
+    b.end({"sample_rate_hz": [FS], "end_sample_index": [5 * 512]})   # two more announced
+    assert (b.lost_tail, b.complete) == (1024, False)
+    assert "1024 samples of the announced end missing" in b.describe()
+
+
 # --- across processes ---------------------------------------------------------------------
 
 def gear_sim_popen(*args):
