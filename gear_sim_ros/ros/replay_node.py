@@ -27,7 +27,7 @@ from ..recording.reader import topics as recording_topics
 from .flow import FlowProducer
 from .messages import cdr_stamp_ns, message_class
 from .qos import STREAM_DEPTH
-from .runner import exit_now, run
+from .runner import exit_now, own_args, run
 
 
 def qos_from_metadata(text: str) -> QoSProfile:
@@ -182,15 +182,8 @@ def parse_args(argv):
 
 
 def main(argv=None):
-    from rclpy.utilities import remove_ros_args
     argv = list(sys.argv if argv is None else argv)
-    try:
-        own = remove_ros_args(argv)[1:]
-    except Exception as e:      # a missing or malformed --params-file, a bad -p
-        from .runner import _rcl_reason
-        print(f"replay: error: {_rcl_reason(e)}", file=sys.stderr)
-        exit_now(2)
-    args = parse_args(own)
+    args = parse_args(own_args(argv, "replay"))
     # rclpy.init reads only the --ros-args part of argv
     code = run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics)],
                argv, prog="replay")

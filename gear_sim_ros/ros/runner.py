@@ -118,12 +118,7 @@ def node_main(name: str, node_factories, argv=None) -> int:
     there is nothing left to do that it could lose.
     """
     argv = list(argv if argv is not None else sys.argv)
-    from rclpy.utilities import remove_ros_args
-    try:
-        own = remove_ros_args(argv)[1:]
-    except Exception as e:      # a missing or malformed --params-file, a bad -p
-        print(f"{name}: error: {_rcl_reason(e)}", file=sys.stderr)
-        exit_now(2)
+    own = own_args(argv, name)
     if any(a in ("-h", "--help") for a in own):
         from .help import node_help
         print(node_help(name))
@@ -131,6 +126,18 @@ def node_main(name: str, node_factories, argv=None) -> int:
     code = run(node_factories, argv, prog=name)
     exit_now(code)
     return code
+
+
+def own_args(argv: list, prog: str) -> list:
+    """The arguments of ``argv`` (after the program name) that are not ROS arguments;
+    a missing or malformed ``--params-file``, or a bad ``-p``, ends the process with
+    one line and exit 2."""
+    from rclpy.utilities import remove_ros_args
+    try:
+        return remove_ros_args(argv)[1:]
+    except Exception as e:
+        print(f"{prog}: error: {_rcl_reason(e)}", file=sys.stderr)
+        exit_now(2)
 
 
 def exit_now(code: int) -> None:
