@@ -15,7 +15,8 @@ gear_simulator:
     load_torque_nm: 20.0    # brake torque on the output shaft: "a few tens of N m" (physics notes)
     viscosity_mpas: 50.0    # inlet dynamic viscosity: a 75W-90 gear oil near 50-60 C is 40-60 mPa s
     roughness_um: 0.5       # composite RMS roughness of ground gears; whether it lies in Xu et al.'s fitted range is unverified (the range is not stored here)
-    coulomb_mu: -1.0        # coulomb model's mu; < 0 means the mean EHL mu over the path (the paper's choice)
+    coulomb_mu_mode: mean_ehl  # the coulomb model's mu: mean_ehl (the mean EHL mu over the path of contact at the operating point, the paper's choice) | fixed (coulomb_mu below)
+    coulomb_mu: 0.05        # used when coulomb_mu_mode is fixed: a typical mean mu of lubricated steel gears (0.03..0.1)
     sensor_noise_ms2: 0.0   # white noise RMS added to each accelerometer, m/s^2 (0: noise-free)
     # non-stationary operation (README, "Non-stationary operation"); all 0: a constant operating point
     speed_ramp_s: 0.0               # a speed_rpm change steps the set point (today's drive); a run-up is a scenario step {speed_rpm: 3000, speed_ramp_s: 10}
@@ -52,8 +53,9 @@ gear_simulator:
       shaft_damping_ratio: 0.02      # lightly damped steel shafts
       inertia_motor: 3.0e-3          # kg m^2: "a few 1e-3" (physics notes), a small induction motor
       inertia_load: 2.0e-3           # kg m^2: a small brake
-      inertia_pinion: -1.0           # kg m^2; < 0: solid disc of Table 1's mass on the pitch radius (7.45e-4)
-      inertia_gear: -1.0             # kg m^2; < 0: solid disc (3.15e-4)
+      # inertia_pinion, inertia_gear (kg m^2) are left out: each is then a solid disc of
+      # Table 1's mass on its pitch radius (7.45e-4 and 3.15e-4), which the simulator node
+      # declares as its value; give a number here to override it
       speed_control_bandwidth_hz: 2.0  # motor drive's PI speed loop: far below f_r, holds the mean speed
 
     # --- sampling and integration -----------------------------------------------------

@@ -33,8 +33,10 @@ FRICTION_MODELS = ("none", "coulomb", "ehl")
 BREAKAGE_SHAPES = ("entering", "leaving", "tip", "uniform")
 #: FFT windows of the spectra and the diagnostics
 WINDOWS = ("rect", "hann", "flattop")
-#: allowed constant mu of the coulomb model (the parameter also takes a
-#: negative value, meaning "the mean EHL mu", the paper's choice)
+#: where the coulomb model's constant mu comes from: the mean EHL mu over the path of
+#: contact at the operating point (the paper's choice), or the coulomb_mu parameter
+COULOMB_MU_MODES = ("mean_ehl", "fixed")
+#: allowed constant mu of the coulomb model
 COULOMB_MU_RANGE = (0.0, 0.5)
 
 
@@ -56,6 +58,7 @@ class ParamSpec:
     si: float = 1.0
     field: str = ""
     low_open: bool = False     # the bound itself is excluded (> low)
+    hint: str = ""             # added to a refusal: what to give instead (a choice elsewhere)
 
     @property
     def short(self) -> str:
@@ -90,7 +93,8 @@ def _checked(spec: ParamSpec, value: Any, name: str, scale: float) -> float:
     if (lo is not None and (v <= lo if spec.low_open else v < lo)) or \
             (hi is not None and v > hi):
         shown = float(f"{v / scale:.12g}") if scale != 1.0 else value
-        raise ParameterError(name, shown, allowed_text(spec))
+        raise ParameterError(name, shown, allowed_text(spec)
+                             + (f" ({spec.hint})" if spec.hint else ""))
     return v
 
 
@@ -142,9 +146,13 @@ CONDITION = (
               unit="mPa s", si=1e-3, field="viscosity"),
     ParamSpec("roughness_um", float, "composite RMS surface roughness, um", 0.0, 3.0,
               unit="um", si=1e-6, field="roughness"),
-    ParamSpec("coulomb_mu", float, "friction coefficient of the coulomb model; < 0: the mean "
-              "EHL mu over the path of contact (the paper's choice)", -1.0,
-              COULOMB_MU_RANGE[1], field="coulomb_mu"),
+    ParamSpec("coulomb_mu_mode", str, "where the coulomb model's constant mu comes from: "
+              "mean_ehl (the mean EHL mu over the path of contact at the operating point, the "
+              "paper's choice) | fixed (coulomb_mu)", choices=COULOMB_MU_MODES,
+              field="coulomb_mu_mode"),
+    ParamSpec("coulomb_mu", float, "friction coefficient of the coulomb model when "
+              "coulomb_mu_mode is fixed", *COULOMB_MU_RANGE, field="coulomb_mu",
+              hint="for the mean EHL mu, the paper's choice: coulomb_mu_mode mean_ehl"),
     ParamSpec("sensor_noise_ms2", float, "white noise added to each accelerometer, m/s^2 RMS",
               0.0, 1e4, unit="m/s^2", field="sensor_noise"),
     # --- non-stationary operation (README, "Non-stationary operation") ---
@@ -169,9 +177,6 @@ CONDITION = (
 )
 CONDITION_KEYS = tuple(s.name for s in CONDITION)
 CONDITION_BY_FIELD = {s.field: s for s in CONDITION}
-#: the model's own check of coulomb_mu when given (None means "derive it")
-COULOMB_MU = ParamSpec("coulomb_mu", float, "constant mu of the coulomb model",
-                       *COULOMB_MU_RANGE)
 
 
 def condition_specs(teeth_pinion: int) -> tuple[ParamSpec, ...]:
@@ -182,6 +187,7 @@ def condition_specs(teeth_pinion: int) -> tuple[ParamSpec, ...]:
 
 
 # --- read-only model parameters: geometry.*, model.*, sampling.* -------------------------
+_SOLID_DISC = "for a solid disc of the wheel's mass on its pitch radius, leave the key out"
 GEOMETRY = (
     ParamSpec("geometry.teeth_pinion", int, "pinion teeth z1 (Table 1: 58)", 5, 1000,
               read_only=True, field="teeth_pinion"),
@@ -231,11 +237,14 @@ MODEL = (
               read_only=True, unit="kg m^2", field="inertia_motor"),
     ParamSpec("model.inertia_load", float, "load inertia, kg m^2", 1e-6, 100.0,
               read_only=True, unit="kg m^2", field="inertia_load"),
-    ParamSpec("model.inertia_pinion", float, "pinion inertia, kg m^2; < 0: solid disc of "
-              "the pinion's mass on its pitch radius", 1e-7, 100.0, read_only=True,
-              unit="kg m^2", field="inertia_pinion"),
-    ParamSpec("model.inertia_gear", float, "gear inertia, kg m^2; < 0: solid disc",
-              1e-7, 100.0, read_only=True, unit="kg m^2", field="inertia_gear"),
+    ParamSpec("model.inertia_pinion", float, "pinion polar inertia, kg m^2; absent from the "
+              "parameters file: a solid disc of the pinion's mass on its pitch radius",
+              1e-7, 100.0, read_only=True, unit="kg m^2", field="inertia_pinion",
+              hint=_SOLID_DISC),
+    ParamSpec("model.inertia_gear", float, "gear polar inertia, kg m^2; absent from the "
+              "parameters file: a solid disc of the gear's mass on its pitch radius",
+              1e-7, 100.0, read_only=True, unit="kg m^2", field="inertia_gear",
+              hint=_SOLID_DISC),
     ParamSpec("model.speed_control_bandwidth_hz", float, "bandwidth of the motor drive's "
               "PI speed loop, Hz", 0.01, 50.0, read_only=True, unit="Hz",
               field="speed_control_bandwidth_hz"),
@@ -263,7 +272,7 @@ def spec_by_field(specs: Iterable[ParamSpec], field: str) -> ParamSpec:
     raise KeyError(field)
 
 
-def fixed_specs(values: dict | None = None) -> list[ParamSpec]:
+def fixed_specs() -> list[ParamSpec]:
     """Read-only model parameters (``geometry.*``, ``model.*``, ``sampling.*``)."""
     return [s for group in GROUPS.values() for s in group]
 

@@ -125,8 +125,10 @@ def stamp_to_ns(stamp: Any) -> int:
 #: version of the stream's format (columns and topics); 0.1 had no tooth counts in
 #: its condition topic, 0.2 had them but no ``format_version`` (read as 2), 3 had
 #: no ``breakage_shape`` (its breaks are all ``entering``, code 0), 4 had no
-#: non-stationary columns (``speed_ramp_s`` ... ``load_noise_bandwidth_hz``: all 0, none)
-FORMAT_VERSION = 5
+#: non-stationary columns (``speed_ramp_s`` ... ``load_noise_bandwidth_hz``: all 0, none),
+#: 5 had no ``coulomb_mu_mode`` (its coulomb model took the mean EHL mu, code 0, unless
+#: a constant was set: its ``coulomb_mu`` column holds the mu in use either way)
+FORMAT_VERSION = 6
 
 #: the units of every column of the simulator's topics (published on the latched
 #: ``gearbox/units`` topic as JSON, so a recording names its own units)
@@ -142,7 +144,8 @@ UNITS = {
                           "breakage_shape": "code: 0 entering, 1 leaving, 2 tip, 3 uniform",
                           "severity": "1 (fraction the broken tooth loses)",
                           "speed_rpm": "rpm", "load_torque_nm": "N m",
-                          "viscosity_mpas": "mPa s", "roughness_um": "um", "coulomb_mu": "1",
+                          "viscosity_mpas": "mPa s", "roughness_um": "um",
+                          "coulomb_mu_mode": "code: 0 mean_ehl, 1 fixed", "coulomb_mu": "1",
                           "sensor_noise_ms2": "m/s^2 RMS", "speed_ramp_s": "s",
                           "speed_fluctuation_rpm": "rpm", "speed_fluctuation_period_s": "s",
                           "load_ripple_nm": "N m",
@@ -153,6 +156,19 @@ UNITS = {
                           "format_version": "1"},
     "gearbox/stream_end": {"blocks": "1", "first_sample_index": "1", "end_sample_index": "1",
                            "sample_rate_hz": "Hz"},
+    # one column per analysed channel and indicator: <channel>.<indicator>, with
+    # k the mesh harmonic and n the sideband order (gear_sim_ros.analysis.indicators)
+    "gearbox/indicators": {"t_start_s": "s", "t_end_s": "s", "shaft_hz": "Hz",
+                           "speed_variation": "1 (relative change of the shaft rate)",
+                           "nonstationary": "1 (flag)",
+                           "<channel>.rms": "m/s^2 RMS", "<channel>.kurtosis": "1",
+                           "<channel>.crest_factor": "1", "<channel>.mesh_<k>": "m/s^2 peak",
+                           "<channel>.lsb_<k>_<n>": "m/s^2 peak",
+                           "<channel>.usb_<k>_<n>": "m/s^2 peak",
+                           "<channel>.si_<k>": "m/s^2 peak", "<channel>.ser_<k>": "1",
+                           "<channel>.fm0": "1", "<channel>.fm4": "1", "<channel>.m6a": "1",
+                           "<channel>.m8a": "1", "<channel>.na4": "1",
+                           "<channel>.energy_ratio": "1"},
 }
 
 

@@ -377,7 +377,8 @@ def test_motor_power_surplus_is_the_friction_loss(params, model, severity):
     surplus torque, so P_motor - P_load = -K_I theta_m Omega; the friction loss is
     the reference's integral of mu w |V_s| dl along every line."""
     mu = 0.05 if model == "coulomb" else None
-    cond = Condition(friction_model=model, severity=severity, coulomb_mu=mu)
+    cond = Condition(friction_model=model, severity=severity, coulomb_mu_mode="fixed",
+                     coulomb_mu=0.05)
     sim = GearboxSimulator(params, cond)
     sim.advance(int(0.5 * FS))
     tm = []

@@ -171,7 +171,8 @@ def test_each_condition_change_is_labelled_with_its_own_coulomb_mu(cfg, tmp_path
     from gear_sim_ros.physics.simulator import GearboxSimulator
     from gear_sim_ros.physics.stream import VibrationStream
     f = tmp_path / "s.yaml"
-    f.write_text("scenario:\n  - {time: 0.001, friction_model: coulomb, coulomb_mu: 0.03}\n"
+    f.write_text("scenario:\n  - {time: 0.001, friction_model: coulomb, coulomb_mu_mode: fixed, "
+                 "coulomb_mu: 0.03}\n"
                  "  - {time: 0.002, coulomb_mu: 0.05}\n")
     sim = GearboxSimulator(cfg.params, cfg.condition)
     stream = VibrationStream(sim, Scenario.load(f, cfg.condition).steps)

@@ -165,8 +165,6 @@ class _Spec:
                 self.fail(key, value, "a string is needed")
             return value
         v = self.number(spec, value, key)
-        if spec.name == "coulomb_mu" and v < 0:
-            return -1.0                 # any negative value means "the mean EHL mu"
         return int(v) if spec.type is int else float(v)
 
     def choice_list(self, key: str, value: Any, choices: Sequence[str],
@@ -269,8 +267,6 @@ def parse_spec(doc: Any, source: str = "<spec>", base_dir: str | os.PathLike | N
     # the file's own values (engineering units as written; describe() would give them
     # back through SI, 1500.0000000000002 rpm), the model's defaults for the others
     base = {k: values.get(k, v) for k, v in cfg.condition.describe().items()}
-    if base.get("coulomb_mu") is None:
-        base["coulomb_mu"] = -1.0
     for k in list(base):
         base[k] = s.param(specs[k], base[k], f"parameters_file {k}")
 

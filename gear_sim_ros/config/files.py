@@ -66,17 +66,32 @@ def default_config_path() -> Path:
     return config_dir() / DEFAULT_FILE
 
 
+def read_yaml(path: str | os.PathLike, kind: str) -> object:
+    """A YAML file's content; ConfigError (one line) if it is missing, unreadable, not
+    UTF-8 text or not YAML. ``kind`` names the file in the message ("parameters")."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such {kind} file") from None
+    except UnicodeDecodeError as e:
+        raise ConfigError(f"{path}: not a text file (byte {e.start} is not UTF-8); a YAML "
+                          f"{kind} file is needed") from None
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read it ({e.strerror or type(e).__name__})") \
+            from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        first = (str(e).splitlines() or [""])[0]
+        raise ConfigError(f"{path}: cannot read it as YAML ({type(e).__name__}: {first})") \
+            from None
+
+
 def read_parameters(path: str | os.PathLike | None = None, node: str = NODE) -> tuple[dict, Path]:
     """The ``ros__parameters`` mapping of ``node`` in a parameters file."""
     path = Path(path) if path is not None else default_config_path()
-    try:
-        with open(path, encoding="utf-8") as f:
-            doc = yaml.safe_load(f)
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such parameters file") from None
-    except (OSError, yaml.YAMLError) as e:
-        raise ConfigError(f"{path}: cannot read it as YAML ({e.__class__.__name__}: "
-                          f"{str(e).splitlines()[0]})") from None
+    doc = read_yaml(path, "parameters")
     if not isinstance(doc, dict):
         raise ConfigError(f"{path}: expected 'node_name: {{ros__parameters: ...}}' at the top")
     entry = doc.get(node, doc.get("/**"))
@@ -108,13 +123,8 @@ def parse_parameters(values: dict, path: Path | str | None = None,
     try:
         geo = _group(values, "geometry", GEOMETRY_KEYS, path)
         geometry = GearGeometry.from_table(**geo)
+        # inertia_pinion / inertia_gear absent: None, a solid disc (ModelParams.ip, .ig)
         mod = dict(_group(values, "model", MODEL_KEYS, path))
-        for k in ("inertia_pinion", "inertia_gear"):
-            if k in mod and mod[k] is not None and float(mod[k]) < 0:
-                mod[k] = None
-        for k in ("bearing_stiffness_pinion", "bearing_stiffness_gear"):
-            if k in mod:
-                mod[k] = tuple(float(v) for v in mod[k])
         smp = _group(values, "sampling", SAMPLING_KEYS, path)
         params = ModelParams(geometry=geometry, **mod,
                              sample_rate=smp["sample_rate_hz"], substeps=smp["substeps"],

@@ -20,10 +20,10 @@ from ..errors import ParameterError
 from ..parameters import (
     CONDITION,
     CONDITION_KEYS,
-    COULOMB_MU,
     MODEL,
     RPM,
     SAMPLING,
+    allowed_text,
     condition_specs,
     spec_by_field,
 )
@@ -104,7 +104,10 @@ class Condition:
     load_torque: float = 20.0             # brake torque on the output shaft, N m
     viscosity: float = 0.05               # inlet dynamic viscosity, Pa s
     roughness: float = 0.5e-6             # composite RMS roughness, m
-    coulomb_mu: float | None = None       # None: mean EHL mu (the paper's choice)
+    # the coulomb model's mu: the mean EHL mu at the operating point (the paper's
+    # choice), or coulomb_mu when coulomb_mu_mode is "fixed"
+    coulomb_mu_mode: str = "mean_ehl"
+    coulomb_mu: float = 0.05              # a typical mean mu of lubricated steel gears
     sensor_noise: float = 0.0             # white noise RMS added to each acceleration, m/s^2
     # non-stationary operation (GearboxSimulator says how each acts)
     speed_ramp: float = 0.0               # s: a speed change ramps the set point over this
@@ -120,13 +123,11 @@ class Condition:
         check_friction_model(self.friction_model)
         check_breakage_shape(self.breakage_shape)
         for spec in CONDITION:
-            if spec.choices:
-                continue                  # the two checks above
             v = getattr(self, spec.field)
-            if spec.field == "coulomb_mu":
-                if v is not None:
-                    object.__setattr__(self, "coulomb_mu", COULOMB_MU.check_si(v))
-                continue
+            if spec.choices:
+                if spec.field == "coulomb_mu_mode" and v not in spec.choices:
+                    raise ParameterError(spec.name, v, allowed_text(spec))
+                continue                  # the two checks above
             object.__setattr__(self, spec.field, spec.check_si(v))
         assert SPEED.low is not None        # the speed's range has a lower bound
         low = SPEED.low * SPEED.si
@@ -135,6 +136,11 @@ class Condition:
                 "speed_fluctuation_rpm", float(f"{self.speed_fluctuation / RPM:.12g}"),
                 f"must be <= speed_rpm - {SPEED.low:g} = "
                 f"{self.speed / RPM - SPEED.low:.6g} (the set point stays >= {SPEED.low:g} rpm)")
+
+    @property
+    def fixed_coulomb_mu(self) -> float | None:
+        """The coulomb model's constant mu if it is given, None if it is the mean EHL mu."""
+        return self.coulomb_mu if self.coulomb_mu_mode == "fixed" else None
 
     @property
     def stationary(self) -> bool:
@@ -172,10 +178,7 @@ class Condition:
         kw: dict[str, Any] = {}
         for name, v in values.items():
             spec = CONDITION[CONDITION_KEYS.index(name)]
-            if spec.name == "coulomb_mu":
-                # a negative value in a parameter file means "derive it"
-                kw["coulomb_mu"] = None if v is None or spec.check(v) < 0 else float(v)
-            elif spec.type is float:
+            if spec.type is float:
                 kw[spec.field] = spec.check(v) * spec.si     # the message names the user's unit
             else:
                 kw[spec.field] = v

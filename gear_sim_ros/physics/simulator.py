@@ -279,7 +279,7 @@ class GearboxSimulator:
             lubricant=cond.lubricant, pinion_speed=speed,
             normal_load=nominal_normal_load(p, cond), severity=cond.severity,
             broken_tooth=int(cond.broken_tooth), breakage_shape=cond.breakage_shape,
-            coulomb_mu=cond.coulomb_mu,
+            coulomb_mu=cond.fixed_coulomb_mu,
             per_mesh=p.table_per_mesh)
         karr = table.kernel_array()
         mean_row = karr.mean(axis=0)
@@ -366,7 +366,7 @@ class GearboxSimulator:
         nxt = prof.next_knot(i)
         cond = self.condition
         speed_dependent = cond.friction_model == "ehl" or (
-            cond.friction_model == "coulomb" and cond.coulomb_mu is None)
+            cond.friction_model == "coulomb" and cond.fixed_coulomb_mu is None)
         if speed_dependent and w != self._table_speed and (
                 abs(w / self._table_speed - 1.0) > self.table_tolerance or nxt is None):
             # the tables follow the set point (at the end of a ramp: its target)

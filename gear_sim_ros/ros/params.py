@@ -35,8 +35,8 @@ def _bound(x: float) -> float:
 
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     d = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
-    # ranges on what can be set; a read-only model parameter is checked by the model
-    # (its file value may mean something outside the range: inertia < 0 = solid disc)
+    # ranges on what can be set; a read-only model parameter is checked by the model,
+    # with the model's message (and three values of a list each against the range)
     if spec.read_only and "." in spec.name:
         pass
     elif spec.low is not None and spec.high is not None and spec.type is float:
@@ -101,6 +101,35 @@ def declare(node, specs, defaults: dict, values: dict | None = None) -> None:
         node.add_pre_set_parameters_callback(
             lambda params: [_as_double(p) if p.name in known else p for p in params])
     known |= floats | float_lists
+
+
+def declare_model(node, specs, defaults: dict) -> None:
+    """Declare the read-only model parameters (``geometry.*``, ``model.*``,
+    ``sampling.*``) with the shipped file's values as defaults.
+
+    A value the shipped file leaves out is derived, and the node declares what it
+    derived, so that ``ros2 param get`` and ``ros2 param dump`` show the value in
+    use and a dump fed back with ``--params-file`` starts the same model: the
+    wheels' inertias are solid discs of the declared geometry (its masses and
+    pitch radii, overrides included)."""
+    from ..physics.geometry import GearGeometry
+    geometry = [s for s in specs if s.name.startswith("geometry.")]
+    others = [s for s in specs if not s.name.startswith("geometry.")]
+
+    def file_value(s: ParamSpec):
+        group, _, key = s.name.partition(".")
+        return defaults.get(group, {}).get(key)
+    declare(node, geometry, {}, values={s.name: file_value(s) for s in geometry})
+    geo = GearGeometry.from_table(**{s.short: node.get_parameter(s.name).value
+                                     for s in geometry})
+    derived = {"model.inertia_pinion": geo.inertia_pinion(),
+               "model.inertia_gear": geo.inertia_gear()}
+    values = {s.name: file_value(s) for s in others}
+    values.update({k: v for k, v in derived.items() if values.get(k) is None})
+    missing = [k for k, v in values.items() if v is None]
+    if missing:
+        raise ParameterError(missing[0], None, "the shipped parameters file gives no value")
+    declare(node, others, {}, values=values)
 
 
 def _is_float_list(spec, defaults, values) -> bool:

@@ -59,7 +59,7 @@ from .messages import (
     time_msg,
     units_msg,
 )
-from .params import declare
+from .params import declare, declare_model
 from .qos import CLOCK_QOS, CONDITION_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
 from .runner import announce, node_main
 
@@ -89,10 +89,9 @@ class SimulatorNode(Node):
         geometry_teeth = int(defaults["geometry"]["teeth_pinion"])
         self._cond_specs = {s.name: s for s in condition_specs(geometry_teeth)}
         self._stream_specs = {s.name: s for s in STREAM}
-        fixed = fixed_specs(defaults)
+        fixed = fixed_specs()
         declare(self, (*self._cond_specs.values(), *self._stream_specs.values()), defaults)
-        declare(self, fixed, {}, values={s.name: defaults[s.name.split(".")[0]][
-            s.name.split(".", 1)[1]] for s in fixed})
+        declare_model(self, fixed, defaults)
 
         values = {k: self.get_parameter(k).value for k in CONDITION_KEYS}
         values["seed"] = self.get_parameter("seed").value
