@@ -3,7 +3,7 @@
 For a full ROS 2 install (``launch`` and ``launch_ros`` are not on PyPI)::
 
     ros2 launch gear_sim_ros pipeline.launch.py output:=run.mcap duration_s:=30.0 \\
-        scenario_file:=/path/to/demo_scenario.yaml
+        scenario_file:=/path/to/demo_scenario.yaml [overwrite:=true]
 
 The same nodes as ``ros2 run gear_sim_ros pipeline``, each in its own process
 and talking over DDS (the diagnostics and the recorder acknowledge the blocks
@@ -13,6 +13,10 @@ simulator holds its stream until both have subscribed; when it stops
 launch shuts the other two down after a short grace period, in which the
 recorder takes what is still in flight on the other topics and finishes its
 file.
+
+A node that fails (bad input: exit 2; the recorder's incomplete or empty
+recording: exit 3) ends the whole launch with an error naming it, and
+``ros2 launch`` exits 1.
 """
 
 import os
@@ -30,6 +34,27 @@ PACKAGE = "gear_sim_ros"
 GRACE_S = 2.0
 
 
+class NodeFailed(RuntimeError):
+    """Raised in a node's exit handler: launch logs it, shuts everything down and exits 1."""
+
+
+def fail_on_error(name):
+    """on_exit of a node: an exit code other than 0 ends the launch with an error."""
+    def on_exit(event, _context):
+        if event.returncode != 0:
+            raise NodeFailed(f"{name} exited with code {event.returncode} (its last lines "
+                             "above say why): the launch stops")
+        return None
+    return on_exit
+
+
+def simulator_exit(event, context):
+    """The simulator's on_exit: an error ends the launch at once; a finished stream
+    ends it after the grace period, in which the recorder finishes its file."""
+    fail_on_error("the simulator")(event, context)
+    return [TimerAction(period=GRACE_S, actions=[Shutdown(reason="the simulator stopped")])]
+
+
 def generate_launch_description():
     default_params = os.path.join(get_package_share_directory(PACKAGE), "config",
                                   "gear_sim.yaml")
@@ -38,6 +63,7 @@ def generate_launch_description():
     output = ParameterValue(LaunchConfiguration("output"), value_type=str)
     scenario_file = ParameterValue(LaunchConfiguration("scenario_file"), value_type=str)
     duration_s = ParameterValue(LaunchConfiguration("duration_s"), value_type=float)
+    overwrite = ParameterValue(LaunchConfiguration("overwrite"), value_type=bool)
     return LaunchDescription([
         DeclareLaunchArgument(
             "params_file", default_value=default_params,
@@ -47,6 +73,9 @@ def generate_launch_description():
             "output", default_value="",
             description="the recorder's MCAP file (empty: gear_sim_<date>_<time>.mcap in the "
                         "working directory)"),
+        DeclareLaunchArgument(
+            "overwrite", default_value="false",
+            description="replace the recorder's output file if it exists (true or false)"),
         DeclareLaunchArgument(
             "duration_s", default_value="0.0",
             description="simulated seconds to stream, then everything stops (0: until Ctrl-C)"),
@@ -61,15 +90,13 @@ def generate_launch_description():
                 # hold the stream until the diagnostics and the recorder subscribe
                 "wait_for_subscribers": 2,
             }],
-            output="screen",
-            on_exit=[TimerAction(period=GRACE_S, actions=[
-                Shutdown(reason="the simulator stopped")])]),
+            output="screen", on_exit=simulator_exit),
         Node(
             package=PACKAGE, executable="diagnostics", name="gear_diagnostics",
             parameters=[params_file],
-            output="screen"),
+            output="screen", on_exit=fail_on_error("the diagnostics")),
         Node(
             package=PACKAGE, executable="recorder", name="gear_recorder",
-            parameters=[params_file, {"output": output}],
-            output="screen"),
+            parameters=[params_file, {"output": output, "overwrite": overwrite}],
+            output="screen", on_exit=fail_on_error("the recorder")),
     ])

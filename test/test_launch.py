@@ -209,7 +209,7 @@ def parameter_types(executable: str) -> dict:
     values, _ = read_parameters(None)
     if executable == "simulator":
         teeth = int(values["geometry"]["teeth_pinion"])
-        specs = condition_specs(teeth) + STREAM + tuple(fixed_specs(values))
+        specs = condition_specs(teeth) + STREAM + tuple(fixed_specs())
     else:
         specs = {"diagnostics": DIAGNOSTICS, "recorder": RECORDER}[executable]
     return {s.name: s.type for s in specs}
@@ -337,13 +337,39 @@ def test_the_launch_file_ships(setup_py):
     assert sorted(glob(str(ROOT / "launch" / "*.launch.py"))) == [str(LAUNCH_FILE)]
 
 
+def exited(code):
+    """launch.events.process.ProcessExited, as much of it as an on_exit handler reads."""
+    return types.SimpleNamespace(returncode=code, process_name="x-1", pid=1)
+
+
 def test_the_simulator_stops_the_launch_when_it_is_done(launched):
     sim = next(n for n in nodes_of(launched) if n.kwargs["executable"] == "simulator")
     on_exit = sim.kwargs.get("on_exit")
-    assert any(isinstance(o, Shutdown) for o in walk(on_exit)), on_exit
+    # an on_exit callable (launch calls it with the ProcessExited event and the context)
+    assert callable(on_exit), on_exit
+    after = on_exit(exited(0), None)
+    assert any(isinstance(o, Shutdown) for o in walk(after)), after
+    timer = next(o for o in walk(after) if isinstance(o, TimerAction))
+    assert float(timer.period) > 0          # the recorder's grace period
     # the stream waits for the two subscribers of the vibration topic
     params = next(p for p in sim.kwargs["parameters"] if isinstance(p, dict))
     assert params.get("wait_for_subscribers") == 2
+
+
+@pytest.mark.parametrize("code", [1, 2, 3, -2])
+def test_a_node_that_fails_ends_the_launch_with_an_error_naming_it(launched, code):
+    """launch turns an exception in an event handler into its exit code 1, after
+    shutting everything down: the simulator dying at start (bad parameters) or the
+    recorder's incomplete recording must not end in a launch that says 0."""
+    for n in nodes_of(launched):
+        on_exit = n.kwargs.get("on_exit")
+        assert callable(on_exit), n.kwargs["executable"]
+        with pytest.raises(RuntimeError) as e:
+            on_exit(exited(code), None)
+        assert f"exited with code {code}" in str(e.value)
+        assert n.kwargs["executable"].rstrip("s") in str(e.value)   # names the node
+        if n.kwargs["executable"] != "simulator":
+            assert on_exit(exited(0), None) is None                 # a clean stop: nothing
 
 
 @pytest.mark.install

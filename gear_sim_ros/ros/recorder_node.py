@@ -25,7 +25,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
 
 from ..analysis.gaps import StreamAccount
-from ..errors import GearSimError
+from ..errors import GearSimError, ParameterError
 from ..parameters import RECORDER
 from ..recording.writer import McapWriter, qos_profile, qos_yaml
 from ..table import read_columns, stamp_to_ns
@@ -87,6 +87,8 @@ class RecorderNode(Node):
         super().__init__(name, **kwargs)
         declare(self, RECORDER, {})
         g = lambda n: self.get_parameter(n).value  # noqa: E731
+        for topic in g("topics"):
+            self._resolve(topic)        # every name checked before the file is made
         output = g("output") or datetime.now().strftime("gear_sim_%Y%m%d_%H%M%S.mcap")
         # the file is created now: an unwritable output stops everything before it runs
         self.writer = McapWriter(output, overwrite=bool(g("overwrite")),
@@ -123,8 +125,17 @@ class RecorderNode(Node):
             raise
         announce(self, f"recording {len(self.subs)} topic(s) to {output}")
 
+    def _resolve(self, topic: str) -> str:
+        """The topic's full name; a name ROS refuses is bad input (one line, exit 2)."""
+        try:
+            return self.resolve_topic_name(topic)
+        except RuntimeError as e:            # rclpy's RCLError
+            reason = str(e).split("failed to resolve name: ", 1)[-1].split(", at /")[0]
+            raise ParameterError("topics", topic, f"a valid ROS topic name ({reason})") \
+                from None
+
     def _subscribe(self, topic: str):
-        resolved = self.resolve_topic_name(topic)
+        resolved = self._resolve(topic)
         if self.bus is not None and self.bus.serves(self, resolved):
             self.bus.subscribe(resolved, lambda msg, pub, data, t=resolved:
                                self._on_local(t, msg, pub, data))
@@ -232,13 +243,22 @@ class RecorderNode(Node):
             self._closed = True
             self.writer.close()
             a = self.account
-            verdict = "complete" if a.complete else "INCOMPLETE"
+            if self._no_stream:
+                verdict = (f"FAILED, no stream arrived on {self._vib} (no simulator or "
+                           "replay was publishing, or it stopped before its first block)")
+            else:
+                verdict = "complete" if a.complete else "INCOMPLETE"
             print(f"recorder: {a.describe()}: recording {verdict}; {self.writer.total} "
                   "messages written to " + ", ".join(str(p) for p in self.writer.files),
                   file=sys.stderr)
         if self.failed:
             return 2
-        return 0 if self.account.complete else INCOMPLETE
+        return 0 if self.account.complete and not self._no_stream else INCOMPLETE
+
+    @property
+    def _no_stream(self) -> bool:
+        """The vibration stream is among the topics and not one block of it came."""
+        return self._vib in self.subs and self.account.blocks == 0
 
 
 def _type_name(cls) -> str:
