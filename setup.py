@@ -16,15 +16,19 @@ from setuptools import find_packages, setup
 
 package_name = "gear_sim_ros"
 
-# ROS executable name -> gear-sim subcommand
+# ROS executable name -> its entry point: every gear-sim command (a test holds them equal)
 ROS_EXECUTABLES = {
     "simulator": "gear_sim_ros.ros.entry:simulator",
     "diagnostics": "gear_sim_ros.ros.entry:diagnostics",
     "pipeline": "gear_sim_ros.ros.entry:pipeline",
     "recorder": "gear_sim_ros.ros.entry:recorder",
     "replay": "gear_sim_ros.ros.entry:replay",
+    "detector": "gear_sim_ros.ros.entry:detector",
     "analyze": "gear_sim_ros.cli:analyze_main",
     "recover": "gear_sim_ros.cli:recover_main",
+    "info": "gear_sim_ros.cli:info_main",
+    "dataset": "gear_sim_ros.cli:dataset_main",
+    "score": "gear_sim_ros.cli:score_main",
     "study": "gear_sim_ros.cli:study_main",
     "bench": "gear_sim_ros.cli:bench_main",
 }

@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
+from .cli_parser import OneLineParser
 from .errors import GearSimError, ParameterError
 from .ros.help import NODE_COMMANDS, node_help  # plain text: loads no rclpy
 
@@ -77,6 +78,10 @@ def _dataset_parser(p: argparse.ArgumentParser) -> None:
                         "write nothing")
 
 
+#: gear-sim score --live: the default replay rate
+LIVE_RATE = 50.0
+
+
 def _score_parser(p: argparse.ArgumentParser) -> None:
     from .apps.score import BASELINES, Protocol
     d = Protocol()
@@ -107,8 +112,9 @@ def _score_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, metavar="N",
                    help="local Dask workers (default: the core count; 0: in this process)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster")
-    p.add_argument("--rate", type=float, default=50.0,
-                   help="--live: replay rate, held back by the detector (default: %(default)s)")
+    p.add_argument("--rate", type=float, metavar="R",
+                   help="with --live: replay rate, held back by the detector (default: "
+                        f"{LIVE_RATE:g})")
 
 
 def _analyze_parser(p: argparse.ArgumentParser) -> None:
@@ -159,8 +165,7 @@ def _output_folder(out: str) -> Iterator[None]:
         created, base = base, base.parent
     if not base.is_dir():
         raise ParameterError("--out", out, f"{base} is a file, not a folder")
-    if not os.access(base, os.W_OK | os.X_OK):
-        raise ParameterError("--out", out, f"the folder {base} is not writable")
+    writable(base, "--out", out)
     try:
         yield
     except BaseException as e:
@@ -172,6 +177,18 @@ def _output_folder(out: str) -> Iterator[None]:
             raise ParameterError("--out", out, f"cannot write {e.filename} "
                                  f"({e.strerror or type(e).__name__})") from None
         raise
+
+
+def writable(folder: Path, option: str, value: str) -> None:
+    """Refuse a folder this process cannot create files in, by creating (and removing)
+    one: ``os.access`` says yes to root for a read-only filesystem or ``/proc``."""
+    import tempfile
+    try:
+        with tempfile.TemporaryFile(dir=folder, prefix=".gear_sim_probe_"):
+            pass
+    except OSError as e:
+        raise ParameterError(option, value, f"cannot create files in {folder} "
+                             f"({e.strerror or type(e).__name__})") from None
 
 
 def _inside(name: str | os.PathLike[str], folder: Path) -> bool:
@@ -259,6 +276,17 @@ def _run_study(args: argparse.Namespace) -> int:
 
 def _run_score(args: argparse.Namespace) -> int:
     from .apps.score import BASELINES, Protocol, run_scoring
+    from .errors import check_range
+    if args.rate is not None and not args.live:
+        raise ParameterError("--rate", args.rate, "only with --live (the replay rate of a "
+                             "live detector)")
+    if args.live:
+        args.rate = check_range("--rate", LIVE_RATE if args.rate is None else args.rate,
+                                0.0, 1000.0, low_open=True)
+    if args.live and (args.detector or args.workers is not None or args.scheduler):
+        raise ParameterError("--live", args.live, "scored alone: without --detector, "
+                             "--workers and --scheduler")
+    _workers_or_scheduler(args)
     proto = Protocol(window_s=args.window_s, hop_s=args.hop_s, channel=args.channel,
                      false_alarms_per_hour=args.false_alarms_per_hour,
                      calibration_fraction=args.calibration_fraction,
@@ -285,13 +313,22 @@ def _run_score(args: argparse.Namespace) -> int:
     return 3 if report["errors"] else 0
 
 
-def _run_dataset(args: argparse.Namespace) -> int:
-    from .apps.dataset import plan_dataset, run_plan
+def _workers_or_scheduler(args: argparse.Namespace) -> None:
+    """--workers N or --scheduler ADDRESS, checked before anything runs (a scheduler
+    that does not answer is one line at once, not a plan and a timeout)."""
     if args.scheduler and args.workers is not None:
         raise ParameterError("--workers", args.workers, "give --workers (a local cluster) or "
                              "--scheduler (an existing one), not both")
     if args.workers is not None and args.workers < 0:
         raise ParameterError("--workers", args.workers, "must be >= 0 (0: in this process)")
+    if args.scheduler:
+        from .apps.engine import check_scheduler
+        check_scheduler(args.scheduler)
+
+
+def _run_dataset(args: argparse.Namespace) -> int:
+    from .apps.dataset import plan_dataset, run_plan
+    _workers_or_scheduler(args)
     with _output_folder(args.out):        # checks only: the plan writes nothing
         plan = plan_dataset(args.spec, args.out)
     print(plan.describe(), file=sys.stderr, flush=True)
@@ -312,6 +349,12 @@ def _run_dataset(args: argparse.Namespace) -> int:
 
 
 def _run_bench(args: argparse.Namespace) -> int:
+    from .errors import check_range
+    check_range("--seconds", args.seconds, 0.01, 3600.0)
+    check_range("--scipy-seconds", args.scipy_seconds, 0.001, 60.0)
+    if args.config is not None:
+        from .config import load_config
+        load_config(args.config)          # a bad file is one line before any benchmark
     from .apps import bench
     if args.what in ("integrator", "all"):
         bench.run_benchmark(config=args.config, seconds=args.seconds,
@@ -352,7 +395,24 @@ COMMANDS = {
 }
 
 
+#: the signal that stopped a plain command (SIGTERM is raised as KeyboardInterrupt, so
+#: that both stop the same way: outputs of a run not done are removed, a dataset's
+#: finished cases and manifest are kept)
+_STOPPED_BY: dict[str, int] = {"signal": 0}
+
+
+def _on_sigterm(signum: int, _frame: object) -> None:
+    if not _STOPPED_BY["signal"]:
+        _STOPPED_BY["signal"] = signum
+        raise KeyboardInterrupt
+
+
 def _guard(fn: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
+    """Run a plain command: exit 0 done, 2 bad input (one line), 3 an incomplete
+    result (the command's own), 128 + the signal's number when Ctrl-C (130) or
+    SIGTERM (143) stopped it (docs: the exit codes)."""
+    import signal
+    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return fn(args)
     except GearSimError as e:
@@ -364,8 +424,9 @@ def _guard(fn: Callable[[argparse.Namespace], int], args: argparse.Namespace) ->
         print(f"gear-sim: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("gear-sim: interrupted", file=sys.stderr)
-        return 130
+        sig = _STOPPED_BY["signal"] or signal.SIGINT
+        print(f"gear-sim: interrupted ({signal.Signals(sig).name})", file=sys.stderr)
+        return 128 + int(sig)
 
 
 def split_ros_args(args: list) -> tuple[list, list]:
@@ -379,8 +440,8 @@ def split_ros_args(args: list) -> tuple[list, list]:
 def _run_node(name: str, rest: list) -> int:
     import importlib
     if name == "replay" and (not rest or rest[:1] in (["-h"], ["--help"])):
-        from .ros.replay_node import parse_args
-        parse_args(rest[:1] or ["--help"])
+        from .ros.help import replay_parser
+        replay_parser().parse_args(rest[:1])      # --help, or the missing file's one line
         return 0
     if rest[:1] in (["-h"], ["--help"]):
         print(node_help(name))
@@ -398,7 +459,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in NODE_COMMANDS:
         return _run_node(argv[0], argv[1:])
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="gear-sim",
         description="Virtual helical gearbox with tooth breakage and friction "
                     "(10-DOF model of 'Frictional Effects on the Diagnostics of Helical "
@@ -418,7 +479,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _single(name: str) -> Callable[..., int]:
     def entry(argv: Sequence[str] | None = None) -> int:
         help_, build, run = COMMANDS[name]
-        parser = argparse.ArgumentParser(prog=name, description=help_)
+        parser = OneLineParser(prog=name, description=help_)
         build(parser)
         # ROS passes --ros-args ... to every executable; they mean nothing here
         own, _ros = split_ros_args(list(sys.argv[1:] if argv is None else argv))
@@ -429,6 +490,9 @@ def _single(name: str) -> Callable[..., int]:
 study_main = _single("study")
 analyze_main = _single("analyze")
 recover_main = _single("recover")
+info_main = _single("info")
+dataset_main = _single("dataset")
+score_main = _single("score")
 bench_main = _single("bench")
 
 if __name__ == "__main__":

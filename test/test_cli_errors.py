@@ -78,7 +78,7 @@ BAD = {
     "analyze-window-nan": (["analyze", "{rec}", "--out", "o", "--window-s", "nan"],
                            ["--window-s = nan"]),
     "analyze-hop-zero": (["analyze", "{rec}", "--out", "o", "--hop-s", "0"],
-                         ["--hop-s = 0.0", "> 0"]),
+                         ["--hop-s = 0.0", "[0.01, 600]"]),
     "analyze-channel": (["analyze", "{rec}", "--out", "o", "--channel", "foo"],
                         ["--channel = 'foo'", "pinion_y"]),
     "analyze-out-is-a-file": (["analyze", "{rec}", "--out", "afile"],

@@ -150,8 +150,9 @@ def fast_path_table(cfg, case_s: float = 20.0) -> list:
                      ("worst case of the study matrix", worst)):
         print(f"  fast path, {label} ({r[0]}, {r[1]:.0%}): {r[4]:.1f} x RK4's speed "
               f"(target >= 2 x -> {'met' if r[4] >= 2 else 'NOT met'})")
-    print(f"  fast path agreement with RK4 (target < 1 %): worst {max(r[6] for r in rows):.1e} "
-          f"% -> {'met' if max(r[6] for r in rows) < 0.01 else 'NOT met'}")
+    worst_rel = max(r[6] for r in rows)            # a fraction: printed in per cent
+    print(f"  fast path agreement with RK4 (target < 1 %): worst {worst_rel * 100:.1e} "
+          f"% -> {'met' if worst_rel < 0.01 else 'NOT met'}")
     return rows
 
 

@@ -59,7 +59,7 @@ from ..parameters import (
 )
 from ..physics.stream import condition_columns
 from ..table import ACC_COLUMNS, FORMAT_VERSION, stamp_ns, units_document
-from .engine import Engine, sigint_ignored
+from .engine import Engine, EngineError, sigint_ignored
 
 #: version of the spec and of the manifest's layout
 DATASET_FORMAT = 1
@@ -87,8 +87,9 @@ TOPIC_CONDITION = "/gearbox/condition"
 TOPIC_END = "/gearbox/stream_end"
 TOPIC_UNITS = "/gearbox/units"
 TOPIC_CLOCK = "/clock"
-#: zstd level of the case files' chunks: level 1 compresses the simulated signals twice as
-#: fast as the recorder's level 3 for files about 8 % larger (README, "Datasets")
+#: zstd level of the case files' chunks: the fast level -3 compresses the simulated signals
+#: about twice as fast as the recorder's level 3, for files about 5 % larger (README,
+#: "Datasets")
 ZSTD_LEVEL = -3
 #: samples integrated per call of the physics (blocks are cut from it): one call per
 #: 512-sample block would cost a tenth of the integration in Python overhead
@@ -938,6 +939,8 @@ def plan_dataset(spec: DatasetSpec | str | os.PathLike, out: str | os.PathLike) 
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise DatasetError(f"--out {out}: an existing file; a folder is needed")
+    if out.is_dir():
+        _Lock(out).refuse_if_held()         # before any plan is printed
     complete, todo = {}, []
     hashes = [row_hash(r) for r in spec.rows]
     known = _read_known(out) if out.is_dir() else {}
@@ -986,19 +989,24 @@ class _Lock:
                 os.write(self.fd, me.encode())
                 return self
             except FileExistsError:
-                try:
-                    host, pid = self.path.read_text().split()
-                except (OSError, ValueError):
-                    host, pid = "", "0"
-                if host == socket.gethostname() and _alive(int(pid)):
-                    raise DatasetError(f"{self.path.parent}: another gear-sim dataset run "
-                                       f"(pid {pid}) is writing to this folder") from None
-                if host and host != socket.gethostname():
-                    raise DatasetError(f"{self.path.parent}: a run on {host} (pid {pid}) "
-                                       f"holds {self.path}; remove it if that run is over") \
-                        from None
+                self.refuse_if_held()
                 self.path.unlink(missing_ok=True)        # left by a killed run
         raise DatasetError(f"{self.path}: cannot take the folder's lock")
+
+    def refuse_if_held(self) -> None:
+        """DatasetError if a live run holds the folder (a lock of a dead one is stale)."""
+        try:
+            host, pid = self.path.read_text().split()
+        except FileNotFoundError:
+            return
+        except (OSError, ValueError):
+            host, pid = "", "0"
+        if host == socket.gethostname() and _alive(int(pid)):
+            raise DatasetError(f"{self.path.parent}: another gear-sim dataset run "
+                               f"(pid {pid}) is writing to this folder") from None
+        if host and host != socket.gethostname():
+            raise DatasetError(f"{self.path.parent}: a run on {host} (pid {pid}) "
+                               f"holds {self.path}; remove it if that run is over") from None
 
     def __exit__(self, *exc: object) -> None:
         if self.fd is not None:
@@ -1102,18 +1110,26 @@ def run_plan(plan: Plan, *, workers: int | None = None, scheduler: str | None = 
     own = engine is None and bool(todo)
     if own:
         engine = Engine(workers, scheduler, warm=warm_up)
-    # the engine first: a cluster that cannot start (no Dask, no scheduler) is an error
-    # before anything is written
-    with engine if own and engine is not None else contextlib.nullcontext(engine):
-        if engine is not None and todo:
-            say(f"running on {engine.describe()} (start-up {engine.startup_s:.1f} s, "
-                f"warm-up {engine.warm_s:.1f} s)")
-        out.mkdir(parents=True, exist_ok=True)
-        with _Lock(out):
-            t_run = time.perf_counter()
-            results, failed, written, removed = _run_locked(plan, todo, engine, progress,
-                                                            say)
-            t_run = time.perf_counter() - t_run
+    # the folder's lock first (a second run on it is refused before a cluster starts),
+    # then the engine (one that cannot start leaves the folder as it was)
+    _Lock(out).refuse_if_held()
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    with _Lock(out):
+        try:
+            started = engine if own and engine is not None else contextlib.nullcontext(engine)
+            with started:
+                if engine is not None and todo:
+                    say(f"running on {engine.describe()} (start-up {engine.startup_s:.1f} s, "
+                        f"warm-up {engine.warm_s:.1f} s)")
+                t_run = time.perf_counter()
+                results, failed, written, removed = _run_locked(plan, todo, engine,
+                                                                progress, say)
+                t_run = time.perf_counter() - t_run
+        except EngineError:
+            if created:
+                shutil.rmtree(out, ignore_errors=True)
+            raise
     sim = sum(rows[i]["duration_s"] for i in results if i not in plan.complete)
     return RunSummary(out, len(rows), written, len(plan.complete), failed,
                       time.perf_counter() - t0, sim, engine.describe() if engine else "-",
@@ -1158,13 +1174,25 @@ def _run_locked(plan: Plan, todo: list, engine: Engine | None, progress: bool,
     finally:
         # after a Ctrl-C too (a second one, or the group's copy of it, must not cut the
         # manifest short)
-        with sigint_ignored():
+        with sigint_ignored(sigterm=True):
             if bar:
                 bar.close()
             write_manifest(out, rows, results, dict(failed))
             if len(results) == len(rows):
                 (out / JOURNAL).unlink(missing_ok=True)
     return results, failed, written, removed
+
+
+def severity_steps(row: dict) -> list[tuple[int, float]]:
+    """``(sample index, severity)`` of each change of a case that changes its fault's
+    severity (a scheduled value equal to the one in force is no change)."""
+    current = float(row["initial"].get("severity", row["condition"]["severity"]))
+    steps = []
+    for k, ch in row["changes"]:
+        if "severity" in ch and float(ch["severity"]) != current:
+            current = float(ch["severity"])
+            steps.append((int(k), current))
+    return steps
 
 
 def manifest_rows(rows: list, results: dict, failed: dict) -> list:
@@ -1188,14 +1216,14 @@ def manifest_rows(rows: list, results: dict, failed: dict) -> list:
         r["contact_loss_samples"] = int(res.get("contact_loss_samples", -1)) if res else -1
         r["seed"] = row["seed"]
         r["scenario"] = row["scenario"]
-        # the fault's onset: the first change of the severity (a speed profile's ramp is
-        # a change too, but not a fault)
-        onsets = [int(k) for k, ch in row["changes"] if "severity" in ch]
+        # the fault's onset: the first sample where the severity changes (a speed
+        # profile's ramp is a change too, but not a fault; a growth from 0 sets 0 first)
+        steps = severity_steps(row)
+        onsets = [k for k, _sev in steps]
         r["onset_sample"] = onsets[0] if onsets else -1
         r["onset_s"] = onsets[0] / fs if onsets else float("nan")
         r["onset_samples"] = onsets
-        r["onset_severities"] = [float(ch["severity"]) for _, ch in row["changes"]
-                                 if "severity" in ch]
+        r["onset_severities"] = [sev for _k, sev in steps]
         r["channels"] = list(row["channels"])
         r.update({"duration_s": row["duration_s"], "samples": row["samples"],
                   "sample_rate_hz": fs, "settle_s": row["settle_s"],
@@ -1359,4 +1387,20 @@ def load(root: str | os.PathLike) -> Dataset:
     except ImportError:
         raise DatasetError("reading a dataset needs pyarrow: pip install "
                            "'gear_sim_ros[dataset]'") from None
-    return Dataset(root, pq.read_table(m))
+    try:
+        table = pq.read_table(m)
+    except Exception as e:          # pyarrow's ArrowInvalid, OSError...: not a Parquet file
+        text = (str(e).strip().splitlines() or [type(e).__name__])[0]
+        raise DatasetError(f"{m}: cannot read it as a Parquet manifest ({text}); run "
+                           "gear-sim dataset again on its spec to rewrite it") from None
+    meta = table.schema.metadata or {}
+    fmt = meta.get(b"gear_sim_ros.dataset_format")
+    missing = [c for c in ("case", "case_id", "status", "file") if c not in table.column_names]
+    if fmt is None or not fmt.isdigit() or missing:
+        raise DatasetError(f"{m}: not a gear-sim dataset manifest ("
+                           + (f"no column {missing[0]!r}" if missing else
+                              "no gear_sim_ros.dataset_format in its metadata") + ")")
+    if int(fmt) > DATASET_FORMAT:
+        raise DatasetError(f"{m}: dataset format {int(fmt)}; this gear_sim_ros reads "
+                           f"format {DATASET_FORMAT}: upgrade it")
+    return Dataset(root, table)

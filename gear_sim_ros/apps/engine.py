@@ -79,21 +79,52 @@ def _require_dask() -> None:
 
 
 @contextlib.contextmanager
-def sigint_ignored() -> Iterator[None]:
+def sigint_ignored(sigterm: bool = False) -> Iterator[None]:
     """SIGINT ignored in this process for the block (the main thread only; elsewhere a
     no-op). Ctrl-C reaches every process of the terminal's group: the local workers,
     started while SIGINT is ignored, inherit that (and Python then installs no
     KeyboardInterrupt of its own in them), so only this process stops on it, and
     shuts the cluster down, instead of each worker printing a traceback. The dataset
-    writes its manifest under it, so a second Ctrl-C cannot cut it short."""
+    writes its manifest under it, so a second Ctrl-C cannot cut it short.
+
+    ``sigterm``: SIGTERM is held too (never inherited: workers must stay stoppable)
+    and, if one came, its handler runs after the block."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    came: list[int] = []
+    old_term = signal.signal(signal.SIGTERM, lambda signum, _f: came.append(signum)) \
+        if sigterm else None
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, old)
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+            if came and callable(old_term):
+                old_term(came[0], None)
+
+
+def check_scheduler(address: str) -> None:
+    """Refuse a scheduler address that is malformed or does not answer, in a few
+    seconds (Dask's own connect waits 20 s): one EngineError line."""
+    import socket
+    from urllib.parse import urlsplit
+    u = urlsplit(address)
+    try:
+        port = u.port
+    except ValueError:
+        port = None
+    if u.scheme not in ("tcp", "tls") or not u.hostname or port is None:
+        raise EngineError(f"--scheduler = {address!r} is not allowed: an address "
+                          "tcp://HOST:PORT (e.g. tcp://127.0.0.1:8786) is needed")
+    try:
+        socket.create_connection((u.hostname, port), timeout=3.0).close()
+    except OSError as e:
+        raise EngineError(f"--scheduler {address}: cannot connect ({e.strerror or e}); is "
+                          f"a scheduler running there (dask scheduler --host {u.hostname} "
+                          f"--port {port})?") from None
 
 
 def _warm_plugin(fn: Callable[[], object]) -> Any:
@@ -139,7 +170,7 @@ class Engine:
 
     def describe(self) -> str:
         if self.in_process:
-            return "in this process (no Dask)"
+            return "this process (no Dask)"
         if self.scheduler:
             return f"Dask cluster at {self.scheduler}, {self.n_workers} worker(s)"
         return f"local Dask cluster of {self.n_workers} worker process(es), one thread each"

@@ -28,14 +28,15 @@ import math
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from ..analysis.indicators import GearSpec, minimum_window
 from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor, WindowResult
 from ..analysis.spectrum import welch_amplitude_spectrum
-from ..errors import ParameterError, check_range
+from ..errors import ParameterError
+from ..parameters import DIAGNOSTICS_BY_NAME
 from ..physics.friction import FRICTION_MODELS
 from ..recording.errors import RecordingError
 from ..recording.reader import iter_messages, made_by, topics
@@ -230,14 +231,16 @@ def trend_breaks(results: Sequence[WindowResult], hop_s: float, fs: float,
 def check_window_and_hop(window_s: Any, hop_s: Any) -> tuple[float, float]:
     """``(window_s, hop_s)`` as floats, or ParameterError; the minimum window
     needs the shaft speed (:func:`check_window_for_speeds`)."""
+    window, hop = DIAGNOSTICS_BY_NAME["window_s"], DIAGNOSTICS_BY_NAME["hop_s"]
     try:
         w = float(window_s)
     except (TypeError, ValueError):
         w = math.nan
-    if not (math.isfinite(w) and w >= 0):
-        raise ParameterError("window_s", window_s, "a length in s is needed: > 0 (at least "
-                             "10 turns of the slower shaft), or 0 for automatic")
-    return w, check_range("hop_s", hop_s, 0, low_open=True)
+    if not (math.isfinite(w) and 0 <= w <= cast(float, window.high)):
+        raise ParameterError("window_s", window_s, f"a length in s is needed: > 0 (at least "
+                             f"10 turns of the slower shaft) and <= {window.high:g}, or 0 "
+                             "for automatic")
+    return w, hop.check(hop_s)
 
 
 def check_window_for_speeds(window_s: float, gear: GearSpec, shaft_hz: Iterable[float]) -> None:

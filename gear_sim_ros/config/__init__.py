@@ -18,9 +18,10 @@ from .files import (
     merge,
     parse_parameters,
     read_parameters,
+    read_yaml,
 )
 from .scenario import Scenario, ScenarioStep
 
 __all__ = ["ConfigError", "NODE", "Scenario", "ScenarioStep", "SimConfig", "config_dir",
            "default_config_path", "load_config", "merge", "parse_parameters",
-           "read_parameters"]
+           "read_parameters", "read_yaml"]

@@ -20,13 +20,12 @@ import math
 import os
 from pathlib import Path
 
-import yaml
-
 from ..errors import GearSimError
 from ..parameters import CONDITION_KEYS
 from ..physics.model import Condition
 from ..physics.stream import ScheduledChange
 from .errors import ConfigError
+from .files import read_yaml
 
 #: one step of a scenario: (time [s], condition changes in parameter units)
 ScenarioStep = ScheduledChange
@@ -41,13 +40,7 @@ class Scenario:
     def load(cls, path: str | os.PathLike[str], base: Condition) -> "Scenario":
         """Read and validate a scenario file against the starting condition."""
         path = Path(path)
-        try:
-            doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ConfigError(f"{path}: no such scenario file") from None
-        except (OSError, yaml.YAMLError) as e:
-            raise ConfigError(f"{path}: cannot read it as YAML ({str(e).splitlines()[0]})") \
-                from None
+        doc = read_yaml(path, "scenario")
         items = doc.get("scenario") if isinstance(doc, dict) else None
         if not isinstance(items, list) or not items:
             raise ConfigError(f"{path}: expected a non-empty list under 'scenario:'")

@@ -7,6 +7,11 @@ file; importing it loads neither rclpy nor numba, so ``gear-sim simulator
 
 from __future__ import annotations
 
+from ..cli_parser import OneLineParser
+
+#: wall seconds the replay waits at most for its consumers before it starts anyway
+REPLAY_WAIT_MAX_S = 10.0
+
 #: the ROS nodes: gear-sim NAME [--ros-args ...] (ros2 run gear_sim_ros NAME)
 NODE_COMMANDS = {
     "simulator": ("the simulator node: real-time virtual accelerometers",
@@ -72,3 +77,23 @@ def node_help(name: str) -> str:
     else:
         lines += help_lines(RECORDER, {})
     return "\n".join(lines)
+
+
+def replay_parser(prog: str = "gear-sim replay") -> OneLineParser:
+    """The replay's own arguments (those before ``--ros-args``)."""
+    p = OneLineParser(prog=prog, description="Replay an MCAP recording with its original "
+                      "timing: every topic as recorded, with its publishers' QoS; the "
+                      "recording's /clock with it.")
+    p.add_argument("file", help="MCAP recording")
+    p.add_argument("--rate", type=float, default=1.0,
+                   help="playback speed, > 0 (default %(default)s)")
+    p.add_argument("--start", type=float, default=0.0, metavar="S",
+                   help="skip the first S seconds of the recording (default %(default)s)")
+    p.add_argument("--loop", action="store_true", help="play again from the start at the end")
+    p.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
+    p.add_argument("--wait-for", type=int, metavar="N",
+                   help="hold the first message until N subscribers of the vibration topic "
+                        f"have matched (at most {REPLAY_WAIT_MAX_S:g} s; 0: start at once); "
+                        "default: the flow-controlled consumers already in the graph (the "
+                        "diagnostics, the recorder, detectors that acknowledge)")
+    return p

@@ -7,12 +7,19 @@ the QoS their publishers offered, paced on the wall clock by their log time
 divided by the rate. The recording's own /clock goes out with them, so nodes
 with ``use_sim_time`` follow it. The diagnostics node (or any algorithm)
 then runs on the recording as it did on the live simulator.
+
+Nothing is published before the consumers are there: every publisher is
+created at start, and the first message waits (at most :data:`WAIT_MAX_S`)
+until the flow-controlled consumers already in the graph (those with an
+acknowledgement publisher: the diagnostics, the recorder, a detector built on
+:class:`~.flow.FlowConsumer`) have subscribed and said hello, or, with
+``--wait-for N``, until N subscribers of the vibration topic have matched.
 """
 
 from __future__ import annotations
 
-import argparse
 import itertools
+import math
 import sys
 import time
 
@@ -25,9 +32,19 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from ..recording.errors import RecordingError
 from ..recording.reader import topics as recording_topics
 from .flow import FlowProducer
+from .help import REPLAY_WAIT_MAX_S as WAIT_MAX_S
+from .help import replay_parser
 from .messages import cdr_stamp_ns, message_class
 from .qos import STREAM_DEPTH
 from .runner import exit_now, own_args, run
+
+#: the fastest replay (1000 x real time: a 30 s recording in 30 ms)
+MAX_RATE = 1000.0
+#: wall seconds given to DDS discovery before the flow-controlled consumers in the graph
+#: are counted (on one machine they are all seen within a few hundred ms)
+DISCOVERY_S = 1.0
+#: wall seconds after the consumers are matched: the last hello may follow its match
+GRACE_S = 0.5
 
 
 def qos_from_metadata(text: str) -> QoSProfile:
@@ -50,19 +67,30 @@ def qos_from_metadata(text: str) -> QoSProfile:
 
 class ReplayNode(Node):
     def __init__(self, path, rate=1.0, start_s=0.0, loop=False, topic_names=None,
-                 name="gear_replay", shutdown_when_done=True, wait_for_consumers=0, **kwargs):
+                 name="gear_replay", shutdown_when_done=True, wait_for=None,
+                 wait_for_consumers=0, **kwargs):
         """``shutdown_when_done``: end the process's ROS context once every message is
         out and acknowledged (the ``replay`` executable); False leaves it to the caller.
-        ``wait_for_consumers``: hold the first vibration block until that many
-        flow-controlled consumers have said hello and subscribed (``gear-sim score
-        --live``: nothing of a case may reach a detector before it listens)."""
+        ``wait_for``: hold the first message until that many subscribers of the
+        vibration topic have matched, and every flow-controlled consumer seen in the
+        graph has said hello (at most WAIT_MAX_S); None (the default): as many as the
+        flow-controlled consumers seen after DISCOVERY_S; 0: publish at once.
+        ``wait_for_consumers``: besides, hold it until that many flow-controlled
+        consumers have said hello, without a time limit (``gear-sim score --live``:
+        nothing of a case may reach a detector before it listens)."""
         super().__init__(name, **kwargs)
         self.shutdown_when_done = shutdown_when_done
         self.wait_for_consumers = int(wait_for_consumers)
-        if not rate > 0:
-            raise RecordingError(f"rate = {rate!r} is not allowed: must be > 0")
-        if start_s < 0:
-            raise RecordingError(f"start = {start_s!r} is not allowed: must be >= 0")
+        if wait_for is not None and (isinstance(wait_for, bool) or int(wait_for) != wait_for
+                                     or not 0 <= wait_for <= 1000):
+            raise RecordingError(f"--wait-for = {wait_for!r} is not allowed: an integer in "
+                                 "[0, 1000] (0: start at once)")
+        self.wait_for = None if wait_for is None else int(wait_for)
+        if not (math.isfinite(rate) and 0 < rate <= MAX_RATE):
+            raise RecordingError(f"--rate = {rate!r} is not allowed: must lie in (0, "
+                                 f"{MAX_RATE:g}]")
+        if not (math.isfinite(start_s) and start_s >= 0):
+            raise RecordingError(f"--start = {start_s!r} is not allowed: a finite number >= 0")
         self.path, self.rate, self.start_s, self.loop = path, float(rate), float(start_s), loop
         available = recording_topics(path)          # validates the file (one-line errors)
         if topic_names:
@@ -86,12 +114,21 @@ class ReplayNode(Node):
         self._held_since = None
         self.held_s = 0.0
         self._open()
+        self._t_created = time.monotonic()
+        self._ready_at = None if self.wait_for != 0 or self.wait_for_consumers else \
+            self._t_created
+        self._said_waiting = False
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.timer = self.create_timer(0.002, self._tick, clock=self.steady)
+        waits = ("" if self.wait_for == 0 else
+                 f"; waiting for {self.wait_for} subscriber(s) of {self.vib_topic}"
+                 if self.wait_for else
+                 "; waiting for the flow-controlled consumers in the graph")
         self.get_logger().info(
             f"replaying {path}: {', '.join(self.topic_names)} at rate {self.rate:g}"
             + (f" from {self.start_s:g} s" if self.start_s else "") + (", looping" if loop
-                                                                     else ""))
+                                                                     else "")
+            + (waits if self.vib_topic else ""))
         self.done = False
 
     def _open(self):
@@ -104,7 +141,7 @@ class ReplayNode(Node):
         t0 = stats.message_start_time if stats else 0
         if stats and self.start_s > (stats.message_end_time - t0) / 1e9:
             raise RecordingError(
-                f"start = {self.start_s:g} is not allowed: {self.path} lasts "
+                f"--start = {self.start_s:g} is not allowed: {self.path} lasts "
                 f"{(stats.message_end_time - t0) / 1e9:.1f} s (of recording time)")
         self._t0 = t0 + int(self.start_s * 1e9)
         # the condition in force at the start: the last one recorded before it
@@ -119,6 +156,13 @@ class ReplayNode(Node):
             topics=self.topic_names, starting_at=self._t0, log_time_order=True))
         self._wall0 = time.monotonic()
         self._next = next(self._iter, None)
+        # every publisher now, before the first message: a subscriber can match them
+        # while the replay waits for it (one created at its first message is unmatched)
+        if summary is not None and not self.pubs:
+            for ch in summary.channels.values():
+                schema = summary.schemas.get(ch.schema_id)
+                if ch.topic in self.topic_names and schema is not None:
+                    self._publisher(schema, ch)
 
     def _publisher(self, schema, channel):
         pub = self.pubs.get(channel.topic)
@@ -129,21 +173,51 @@ class ReplayNode(Node):
             self.pubs[channel.topic] = pub
         return pub
 
+    def _consumers_ready(self, now: float) -> bool:
+        """True once the replay may start: its consumers are there (see the module)."""
+        if self._ready_at is not None:
+            return now >= self._ready_at
+        vib = self.pubs.get(self.vib_topic) if self.vib_topic else None
+        if vib is None:                    # nothing to wait for
+            self._ready_at = now
+            return True
+        waited = now - self._t_created
+        hellos = len(self.flow.window.consumers)
+        if self.wait_for_consumers:        # score --live: no time limit
+            ok = hellos >= self.wait_for_consumers and \
+                vib.get_subscription_count() >= self.wait_for_consumers
+        else:
+            if self.wait_for is None and waited < DISCOVERY_S:
+                return False
+            acks = len(self.get_publishers_info_by_topic(self.flow.topic))
+            need = max(acks, self.wait_for or 0)
+            ok = hellos >= acks and vib.get_subscription_count() >= need
+            if not ok and waited >= WAIT_MAX_S:
+                self.get_logger().warning(
+                    f"starting after {WAIT_MAX_S:g} s with {vib.get_subscription_count()} "
+                    f"subscriber(s) of {self.vib_topic} ({hellos} of {acks} flow-controlled "
+                    f"consumer(s) said hello; {need} expected)")
+                ok = True
+        if not ok:
+            if not self._said_waiting and waited >= DISCOVERY_S + 1.0:
+                self._said_waiting = True
+                self.get_logger().info(f"waiting up to {WAIT_MAX_S:g} s for the consumers of "
+                                       f"{self.vib_topic}")
+            return False
+        self._ready_at = now + GRACE_S
+        return False
+
     def _tick(self):
         now = time.monotonic()
+        if not self._consumers_ready(now):
+            self._wall0 = now           # the recording's time starts when the replay does
+            return
         while self._next is not None:
             schema, channel, message = self._next
             due = self._wall0 + (message.log_time - self._t0) / 1e9 / self.rate
             if due > now:
                 return
             is_block = channel.topic == self.vib_topic
-            if is_block and self.wait_for_consumers:
-                pub = self._publisher(schema, channel)
-                if len(self.flow.window.consumers) < self.wait_for_consumers or \
-                        pub.get_subscription_count() < self.wait_for_consumers:
-                    self._wall0 = now - (message.log_time - self._t0) / 1e9 / self.rate
-                    return
-                self.wait_for_consumers = 0
             if is_block and not self.flow.may_send():
                 if self._held_since is None:
                     self._held_since = now
@@ -181,23 +255,18 @@ class ReplayNode(Node):
             self._file = None
 
 
-def parse_args(argv):
-    p = argparse.ArgumentParser(prog="replay", description=__doc__.splitlines()[0])
-    p.add_argument("file", help="MCAP recording")
-    p.add_argument("--rate", type=float, default=1.0, help="playback speed (default 1)")
-    p.add_argument("--start", type=float, default=0.0, metavar="S",
-                   help="skip the first S seconds of the recording")
-    p.add_argument("--loop", action="store_true", help="play again from the start at the end")
-    p.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
-    return p.parse_args(argv)
+def parse_args(argv, prog="gear-sim replay"):
+    return replay_parser(prog).parse_args(argv)
 
 
 def main(argv=None):
     argv = list(sys.argv if argv is None else argv)
-    args = parse_args(own_args(argv, "replay"))
+    prog = "gear-sim replay" if argv and argv[0].startswith("gear-sim") else "replay"
+    args = parse_args(own_args(argv, prog), prog)
     # rclpy.init reads only the --ros-args part of argv
-    code = run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics)],
-               argv, prog="replay")
+    code = run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics,
+                                   wait_for=args.wait_for)],
+               argv, prog=prog)
     exit_now(code)
     return code
 
