@@ -3,6 +3,7 @@
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,23 +23,52 @@ PROTO = S.Protocol(window_s=0.5, hop_s=0.25, calibration_fraction=0.3, nab_windo
 
 
 class Oracle:
-    """Knows the fault from the recording's own ground truth (its condition topic), not
-    from the harness's labels: alarms on every window that holds a broken sample, and
-    scores the broken fraction of the window."""
+    """Knows the fault from the recordings' own ground truth (their condition topics), not
+    from the harness: a detector is given no file, id or label of its case, so the
+    oracle finds its case among the dataset's files by the first samples of its first
+    window. Alarms on every window that holds a broken sample, and scores the broken
+    fraction of the window."""
+
+    dataset = None          # the dataset folder (set by the fixture)
+    _onsets: dict = {}
+
+    @classmethod
+    def onset_of(cls, window):
+        if not cls._onsets:
+            from gear_sim_ros.recording.reader import iter_messages
+            from gear_sim_ros.table import read_columns
+            for f in sorted(Path(cls.dataset).glob("case-*.mcap")):
+                onset = math.inf
+                for _topic, *_x, msg in iter_messages(f, ["/gearbox/condition"]):
+                    c = read_columns(msg)
+                    if c["severity"][0] > 0:
+                        onset = min(onset, int(c["sample_index"][0]))
+                key = D.read_case_columns(f, ["pinion_y"])["pinion_y"][:64].astype(float)
+                cls._onsets[key.tobytes()] = onset
+        return cls._onsets[np.asarray(window["pinion_y"][:64], float).tobytes()]
 
     def reset(self, info):
-        from gear_sim_ros.recording.reader import iter_messages
-        from gear_sim_ros.table import read_columns
-        self.onset = math.inf
-        for topic, *_x, msg in iter_messages(info["path"], ["/gearbox/condition"]):
-            c = read_columns(msg)
-            if c["severity"][0] > 0:
-                self.onset = min(self.onset, int(c["sample_index"][0]))
+        self.onset = None
 
     def update(self, window, fs, start):
+        if self.onset is None:
+            assert start == 0
+            self.onset = self.onset_of(window)
         n = window["pinion_y"].size
         broken = max(0, min(n, start + n - self.onset))
         return broken / n, broken > 0
+
+
+class InfoSpy:
+    """Keeps the info it is given (in this process: workers=0)."""
+
+    seen: list = []
+
+    def reset(self, info):
+        InfoSpy.seen.append(dict(info))
+
+    def update(self, window, fs, start):
+        return 0.0
 
 
 def random_score(window, fs, start):
@@ -54,11 +84,15 @@ def wrong_shape(window, fs, start):
 
 
 class RaisesOnOne:
+    """Raises in every case whose fault starts before sample 66000 (found as the
+    oracle finds it)."""
+
     def reset(self, info):
-        self.case = info["case_id"]
-        self.bad = info["onset_sample"] is not None and info["onset_sample"] < 66000
+        self.bad = None
 
     def update(self, window, fs, start):
+        if self.bad is None:
+            self.bad = Oracle.onset_of(window) < 66000
         if self.bad:
             raise RuntimeError("boom")
         return 0.0
@@ -68,6 +102,7 @@ class RaisesOnOne:
 def dataset(tmp_path_factory):
     out = tmp_path_factory.mktemp("ds")
     assert D.run_dataset(D.parse_spec(SPEC, "t"), out, workers=0).ok
+    Oracle.dataset = out
     return out
 
 
@@ -91,6 +126,11 @@ def test_the_report_files_and_the_protocol_at_the_top(report):
     assert s["protocol"]["window_s"] == 0.5
     ev = {c["case_id"] for c in r["cases"]}
     assert 0 < len(ev) < 10          # the calibration split is held out
+    # the drawn noise is split in quantile bins (each case its own value), said with its edges
+    edges = r["auc_by_bin_edges"]["sensor_noise_ms2"]
+    assert len(edges) == S.BINS + 1 and "AUC by sensor_noise_ms2 (quantile bins" in md
+    groups = r["detectors"]["rms"]["auc_by"]["sensor_noise_ms2"]
+    assert 1 < len(groups) <= S.BINS and all(g.startswith("[") for g in groups)
 
 
 def test_the_oracle_scores_auc_1_and_the_minimum_delay(report):
@@ -140,3 +180,31 @@ def test_bad_detectors_are_one_line_naming_the_case(dataset, tmp_path):
     raised = [e for e in r["errors"] if "RaisesOnOne raised RuntimeError: boom" in e]
     assert raised and all("\n" not in e and e.startswith("case-") for e in raised)
     assert "rms" in r["detectors"]               # the others are still scored
+
+
+def test_a_detector_is_given_what_a_monitoring_system_knows_and_not_the_answer(dataset,
+                                                                              tmp_path):
+    InfoSpy.seen.clear()
+    S.run_scoring(dataset, [f"{__name__}:InfoSpy"], str(tmp_path / "o"), PROTO, workers=0)
+    rows = D.load(dataset).rows()
+    assert len(InfoSpy.seen) == len(rows)
+    for info in InfoSpy.seen:
+        assert set(info) == set(S.INFO_KEYS)
+        assert info["teeth_pinion"] == 58 and info["sample_rate_hz"] == 51200.0
+        assert {r["speed_rpm"] for r in rows} >= {info["speed_rpm"]}
+        # nothing that names the case, its file or its fault
+        text = json.dumps(info)
+        for r in rows:
+            assert r["case_id"] not in text and r["file"] not in text
+        assert not {"onset_sample", "severity", "path", "case_id"} & set(info)
+
+
+def test_the_auc_of_a_continuous_parameter_is_split_in_quantile_bins():
+    vals = [900.0, 1100.0, 1300.0, 1500.0, 1700.0, 1900.0, 2100.0, 2300.0]
+    edges = S.bin_edges(vals)
+    assert edges == pytest.approx(list(np.quantile(vals, [0, 0.25, 0.5, 0.75, 1])))
+    groups = [S.group_of(v, edges) for v in vals]
+    assert len(set(groups)) == 4 and groups.count(groups[0]) == 2
+    assert groups[-1].endswith("]") and groups[0].endswith(")")
+    assert S.bin_edges([1.0, 2.0, 1.0, 2.0]) is None          # few values: by value
+    assert S.group_of(2.0, None) == "2.0"

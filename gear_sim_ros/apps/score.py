@@ -23,7 +23,12 @@ every report):
   ``reset(info)`` then ``update(window, fs, start)`` per window, so state is
   allowed). ``window`` is a dict of the channels plus ``pinion_angle`` and
   ``gear_angle`` (rad), ``start`` the window's first sample index; ``info`` holds
-  the case's id, file, gears, sample rate and the protocol's channel. A detector
+  what a monitoring system knows of its machine (:data:`INFO_KEYS`): the gears
+  (``teeth_pinion``, ``teeth_gear``), ``sample_rate_hz``, the protocol's
+  ``channel``, the ``channels`` a window holds, and the operating point set at
+  the start of the case (``speed_rpm``, the drive's set point, and
+  ``load_torque_nm``), never the case's file, its id, its fault, onset or
+  severity. A detector
   that gives alarms is scored on its own alarms; one that gives only scores
   alarms when its score reaches the calibrated threshold.
 * **NAB**: one window per faulty case, from the onset, ``nab_window_s`` long
@@ -70,15 +75,30 @@ from ..analysis.scoring import (
     window_labels,
 )
 from ..errors import GearSimError, ParameterError
-from ..parameters import DIAGNOSTICS_BY_NAME
+from ..parameters import DETECTOR, DIAGNOSTICS_BY_NAME, ParamSpec
 from ..table import ACC_COLUMNS
 
 #: the built-in indicators offered as baselines (their names in IndicatorEngine)
 BASELINES = ("fm4", "ser_1", "na4", "kurtosis", "rms")
+#: what a detector's reset(info) receives: what a monitoring system knows of its machine
+INFO_KEYS = ("teeth_pinion", "teeth_gear", "sample_rate_hz", "channel", "channels",
+             "speed_rpm", "load_torque_nm")
+#: the columns of every window a detector sees
+WINDOW_CHANNELS = tuple(sorted(set(ACC_COLUMNS) | {"pinion_angle", "gear_angle"}))
 
 
 class ScoreError(GearSimError):
     """A detector cannot be loaded or misbehaves; the message names it (and the case)."""
+
+
+#: the protocol's numbers and their ranges (the windows: the example detector's table)
+PROTOCOL_SPECS = (
+    next(s for s in DETECTOR if s.name == "window_s"),
+    next(s for s in DETECTOR if s.name == "hop_s"),
+    ParamSpec("false_alarms_per_hour", float, "calibration target", 1e-6, 1e6),
+    ParamSpec("calibration_fraction", float, "share of the cases held out", 0.05, 0.95),
+    ParamSpec("nab_window_s", float, "NAB window from each onset, s", 0.01, 3600.0),
+)
 
 
 @dataclass(frozen=True)
@@ -91,13 +111,8 @@ class Protocol:
     nab_window_s: float = 5.0
 
     def check(self) -> "Protocol":
-        for name, lo, hi in (("window_s", 0.05, 60.0), ("hop_s", 0.01, 600.0),
-                             ("false_alarms_per_hour", 1e-6, 1e6),
-                             ("calibration_fraction", 0.05, 0.95),
-                             ("nab_window_s", 0.01, 3600.0)):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
-                raise ParameterError(name, v, f"must lie in [{lo:g}, {hi:g}]")
+        for spec in PROTOCOL_SPECS:
+            spec.check(getattr(self, spec.name))
         if self.channel not in ACC_COLUMNS:
             raise ParameterError("channel", self.channel, "one of " + ", ".join(ACC_COLUMNS))
         return self
@@ -214,12 +229,12 @@ def score_case(job: dict) -> dict:
     from .dataset import read_case_columns
     proto = Protocol(**job["protocol"])
     fs = float(job["sample_rate_hz"])
-    channels = sorted(set(ACC_COLUMNS) | {"pinion_angle", "gear_angle"})
-    cols = read_case_columns(job["path"], channels)
+    cols = read_case_columns(job["path"], WINDOW_CHANNELS)
     n = cols["pinion_angle"].size
     starts, ends = windows_of(n, fs, proto)
-    info = {k: job[k] for k in ("teeth_pinion", "teeth_gear", "case_id", "path")}
-    info.update(channel=proto.channel, sample_rate_hz=fs, onset_sample=job["onset"])
+    info = {k: job[k] for k in ("teeth_pinion", "teeth_gear", "speed_rpm", "load_torque_nm")}
+    info.update(channel=proto.channel, sample_rate_hz=fs, channels=list(WINDOW_CHANNELS))
+    assert set(info) == set(INFO_KEYS)
     out: dict[str, Any] = {"starts": starts.tolist(), "ends": ends.tolist(), "detectors": {}}
     for name in job["detectors"]:
         det = load_detector(name)()
@@ -303,6 +318,8 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
         raise ScoreError("no detector to score")
     for d in detectors:                      # unknown names fail before anything runs
         load_detector(d)
+    # absolute: a worker of an existing cluster runs in another folder
+    dataset_dir = Path(dataset_dir).absolute()
     ds = load(dataset_dir)
     rows = [r for r in ds.rows() if r["status"] == "ok"]
     if not rows:
@@ -310,8 +327,9 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
     teeth = _teeth(ds, rows[0])
     jobs = []
     for r in rows:
-        jobs.append({"path": str(Path(dataset_dir) / r["file"]), "case_id": r["case_id"],
-                     "sample_rate_hz": r["sample_rate_hz"], "onset": case_onset(r),
+        jobs.append({"path": str(dataset_dir / r["file"]), "case_id": r["case_id"],
+                     "sample_rate_hz": r["sample_rate_hz"], "speed_rpm": r["speed_rpm"],
+                     "load_torque_nm": r["load_torque_nm"],
                      "protocol": asdict(proto), "detectors": list(detectors), **teeth})
     for line in proto.lines():
         say(line)
@@ -355,10 +373,39 @@ def _finite(x: float) -> float | None:
     return x if isinstance(x, (int, float)) and math.isfinite(x) else None
 
 
+#: the splits of the AUC: by these case parameters (a continuous one in quantile bins)
+SPLITS = ("severity", "friction_model", "speed_rpm", "sensor_noise_ms2")
+CONTINUOUS = ("speed_rpm", "sensor_noise_ms2")
+#: quantile bins of a continuous split (fewer distinct values: one group each)
+BINS = 4
+
+
+def bin_edges(values: Sequence[float | None], bins: int = BINS) -> list[float] | None:
+    """Quantile bin edges of ``values`` (None when they take at most ``bins`` values,
+    which are then grouped by value)."""
+    v = np.asarray([x for x in values if x is not None], dtype=float)
+    if np.unique(v).size <= bins:
+        return None
+    return [float(e) for e in np.unique(np.quantile(v, np.linspace(0.0, 1.0, bins + 1)))]
+
+
+def group_of(value: Any, edges: list[float] | None) -> str:
+    """A case's group in a split: its value, or its bin ``[low, high)`` (the last one
+    closed) between ``edges``."""
+    if edges is None:
+        return str(value)
+    i = int(np.clip(np.searchsorted(edges, float(value), side="right") - 1, 0,
+                    len(edges) - 2))
+    close = "]" if i == len(edges) - 2 else ")"
+    return f"[{edges[i]:.4g}, {edges[i + 1]:.4g}{close}"
+
+
 def _report(cases: list[CaseScore], detectors: list[str], proto: Protocol) -> dict:
     fs = float(cases[0].row["sample_rate_hz"])
     hop_h = proto.hop_s / 3600.0
     det_reports, per_case_rows, errors = {}, [], []
+    evaluated = [c.row for c in cases if c.split == "evaluation"]
+    edges = {k: bin_edges([r.get(k) for r in evaluated]) for k in CONTINUOUS}
     for name in detectors:
         ok = [c for c in cases if "error" not in c.result.get(name, {"error": "missing"})]
         errors += [c.result[name]["error"] for c in cases if "error" in c.result.get(name, {})]
@@ -424,11 +471,11 @@ def _report(cases: list[CaseScore], detectors: list[str], proto: Protocol) -> di
             else:
                 det_t = [c.ends[i] / fs for i in alarm_events(al)]
                 nab_cases.append((det_t, []))
-            for key in ("severity", "friction_model", "speed_rpm", "sensor_noise_ms2"):
+            for key in SPLITS:
                 g = groups.setdefault(key, {})
                 if c.onset is None:
                     continue            # a healthy case's windows join every group's negatives
-                g.setdefault(str(row[key]), []).append(p_s)
+                g.setdefault(group_of(row[key], edges.get(key)), []).append(p_s)
             per_case_rows.append(row)
         all_pos = np.concatenate(pos) if pos else np.zeros(0)
         all_neg = np.concatenate(neg) if neg else np.zeros(0)
@@ -441,7 +488,10 @@ def _report(cases: list[CaseScore], detectors: list[str], proto: Protocol) -> di
             roc_by_severity[val] = _roc_points(pv, all_neg)
         for key, g in groups.items():
             by[key] = {}
-            for val, pl in sorted(g.items()):
+            order = sorted(g, key=lambda v: float(v.strip("[").split(",")[0])
+                           if edges.get(key) else v)
+            for val in order:
+                pl = g[val]
                 pv = np.concatenate(pl) if pl else np.zeros(0)
                 by[key][val] = _finite(auc(pv[np.isfinite(pv)], all_neg[np.isfinite(all_neg)]))
         hours = healthy_windows * hop_h
@@ -479,7 +529,7 @@ def _report(cases: list[CaseScore], detectors: list[str], proto: Protocol) -> di
         }
     return {"protocol": asdict(proto), "protocol_text": proto.lines(),
             "detectors": det_reports, "cases": per_case_rows, "errors": errors,
-            "sample_rate_hz": fs}
+            "sample_rate_hz": fs, "auc_by_bin_edges": {k: v for k, v in edges.items() if v}}
 
 
 def _roc_points(pos: np.ndarray, neg: np.ndarray) -> dict:
@@ -536,9 +586,31 @@ def markdown(report: dict) -> str:
             f"{_fmt(ci[1], '.1f')}) | {d['healthy_hours']:.3f} | "
             f"{_fmt(d['nab']['standard'], '.1f')} | {_fmt(d['nab']['reward_low_fp'], '.1f')} | "
             f"{_fmt(d['nab']['reward_low_fn'], '.1f')} |")
+    lines += _auc_by_lines(report, order)
     if report["errors"]:
         lines += ["", "Errors:"] + [f"- {e}" for e in report["errors"]]
     return "\n".join(lines) + "\n"
+
+
+def _auc_by_lines(report: dict, order: list[str]) -> list[str]:
+    """The AUC of each detector by split: a table per case parameter, its groups the
+    parameter's values (or quantile bins, with their edges said)."""
+    det = report["detectors"]
+    lines: list[str] = []
+    for key in SPLITS:
+        groups = list(dict.fromkeys(g for n in order for g in det[n]["auc_by"].get(key, {})))
+        if not groups:
+            continue
+        edges = report.get("auc_by_bin_edges", {}).get(key)
+        how = (f"quantile bins, edges {', '.join(f'{e:.4g}' for e in edges)}" if edges
+               else "by value")
+        lines += ["", f"AUC by {key} ({how}; negatives: every healthy window):", "",
+                  "| detector | " + " | ".join(groups) + " |",
+                  "|---|" + "---|" * len(groups)]
+        for n in order:
+            by = det[n]["auc_by"].get(key, {})
+            lines.append(f"| `{n}` | " + " | ".join(_fmt(by.get(g)) for g in groups) + " |")
+    return lines
 
 
 def _plots(report: dict, out: Path) -> None:
