@@ -362,3 +362,119 @@ def test_replay_from_a_start_time_gives_the_condition_in_force(recording):
     finally:
         g.close()
     assert got and got[0]["severity"][0] == 1.0
+
+
+# --- replay into other processes (what users run) -----------------------------------------
+def doc_python_block(marker: str) -> str:
+    """The Python code block of the README or the docs that contains ``marker``."""
+    import re
+    texts = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+    for f in texts:
+        if not f.is_file():
+            continue
+        for block in re.findall(r"```python\n(.*?)```", f.read_text(), re.S):
+            if marker in block:
+                return block
+    raise AssertionError(f"no python block with {marker!r} in the README or docs/")
+
+
+class Probe:
+    """A node of this process in the test's domain: sees the graph, collects a topic."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        self.rclpy = rclpy
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node("replay_probe", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+
+    def spin_until(self, cond, timeout, what):
+        end = time.monotonic() + timeout
+        while not cond():
+            said = what() if callable(what) else what
+            assert time.monotonic() < end, f"timed out waiting for {said}"
+            self.ex.spin_once(timeout_sec=0.05)
+
+    def close(self):
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.rclpy.shutdown(context=self.ctx)
+
+
+def _env():
+    return dict(os.environ, PYTHONPATH=str(ROOT), PYTHONUNBUFFERED="1")
+
+
+def test_replay_into_an_acknowledging_consumer_process_delivers_every_block(recording,
+                                                                            tmp_path):
+    """The README's acknowledging consumer, run as its own program, is in the graph when
+    ``gear-sim replay`` starts (in another process): every block reaches it, the first
+    ones too (v0.3 published before anything could match and lost the first 155)."""
+    pytest.importorskip("rclpy")
+    script = tmp_path / "consumer.py"
+    script.write_text(doc_python_block("FlowConsumer(node"))
+    consumer = subprocess.Popen([sys.executable, str(script)], cwd=tmp_path, env=_env(),
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    probe = Probe()
+    try:
+        # the consumer is in the graph: its acknowledgement publisher is seen
+        probe.spin_until(lambda: probe.node.count_publishers("/gearbox/vibration/ack") >= 1
+                         or consumer.poll() is not None, 60, "the consumer")
+        assert consumer.poll() is None, consumer.stderr.read()
+        r = subprocess.run([sys.executable, "-m", "gear_sim_ros.cli", "replay", str(recording),
+                            "--rate", "3", "--topics", "/gearbox/vibration",
+                            "/gearbox/condition"], cwd=tmp_path, env=_env(),
+                           capture_output=True, text=True, timeout=180)
+        assert r.returncode == 0, r.stderr
+        assert "replay finished" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    finally:
+        probe.close()
+        consumer.send_signal(signal.SIGINT)
+        out, err = consumer.communicate(timeout=30)
+    lines = [x for x in out.splitlines() if x.strip()]
+    assert len(lines) == topics(recording)["/gearbox/vibration"].count, (len(lines), err[-2000:])
+
+
+def test_diagnostics_in_another_process_give_every_live_window_on_a_replay(recording,
+                                                                          tmp_path):
+    pytest.importorskip("rclpy")
+    from sensor_msgs.msg import PointCloud2
+
+    from gear_sim_ros.ros.qos import EVENTS_QOS
+    diag = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "diagnostics",
+                             "--ros-args", "-r", "gearbox/indicators:=gearbox/replayed"],
+                            cwd=tmp_path, env=_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    probe = Probe()
+    got = []
+    probe.node.create_subscription(PointCloud2, "/gearbox/replayed",
+                                   lambda m: got.append(read_columns(m)), EVENTS_QOS)
+    try:
+        probe.spin_until(lambda: probe.node.count_publishers("/gearbox/replayed") >= 1
+                         and probe.node.count_publishers("/gearbox/vibration/ack") >= 1
+                         or diag.poll() is not None, 60, "the diagnostics")
+        assert diag.poll() is None, diag.stderr.read()
+        # recorded at 3 x: rate 1 replays at the pace the live diagnostics saw
+        replay = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "replay",
+                                   str(recording), "--topics", "/gearbox/vibration",
+                                   "/gearbox/condition"], cwd=tmp_path, env=_env(),
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        probe.spin_until(lambda: replay.poll() is not None, 180, "the replay to end")
+        assert replay.returncode == 0, replay.stderr.read()
+        live = {round(float(c["t_start_s"][0]), 6): c
+                for c in (read_columns(m) for *_x, m in
+                          iter_messages(recording, ["/gearbox/indicators"]))}
+        probe.spin_until(lambda: len(got) >= len(live), 30,
+                         lambda: f"every window: {len(got)} of {len(live)}")
+    finally:
+        probe.close()
+        diag.send_signal(signal.SIGINT)
+        diag.communicate(timeout=30)
+    assert len(got) == len(live)
+    for row in got:
+        want = live[round(float(row["t_start_s"][0]), 6)]
+        for key in ("pinion_y.ser_1", "pinion_y.fm4", "gear_x.rms"):
+            assert row[key][0] == pytest.approx(want[key][0], rel=1e-9), key

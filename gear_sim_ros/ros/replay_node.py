@@ -41,8 +41,9 @@ from .runner import exit_now, own_args, run
 #: the fastest replay (1000 x real time: a 30 s recording in 30 ms)
 MAX_RATE = 1000.0
 #: wall seconds given to DDS discovery before the flow-controlled consumers in the graph
-#: are counted (on one machine they are all seen within a few hundred ms)
-DISCOVERY_S = 1.0
+#: are counted: a new participant learns of one already running from that one's periodic
+#: announcement (Fast DDS sends one every 3 s by default), measured here at 0.02 to 2.3 s
+DISCOVERY_S = 3.5
 #: wall seconds after the consumers are matched: the last hello may follow its match
 GRACE_S = 0.5
 
