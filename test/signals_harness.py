@@ -15,9 +15,11 @@ Phases: ``startup`` (during the imports and the kernel's compilation),
 being built and settles),
 ``stream`` (blocks are flowing).
 
-A clean stop: exit 0, no traceback, no crash, and a recording that is a
-finished, readable MCAP file (or no file at all when the stop came before the
-recorder was built).
+A clean stop: no traceback, no crash, a recording that is a finished, readable
+MCAP file (or no file at all when the stop came before the recorder was built),
+and an honest exit code: 0 when the recording holds the stream, 3 with "no
+stream arrived" when the stop came before the simulator's first block (a
+stop while it settles).
 """
 
 from __future__ import annotations
@@ -108,7 +110,9 @@ def stop_once(pattern: str, phase: str, out: Path, timeout: float = 120.0) -> di
     result = {"pattern": pattern, "phase": phase, "code": p.returncode, "stderr": err,
               "file": "none"}
     problems = []
-    if p.returncode != 0:
+    before_the_stream = p.returncode == 3 and "no stream arrived" in err and \
+        "0 blocks" in err
+    if p.returncode != 0 and not before_the_stream:
         problems.append(f"exit {p.returncode}")
     if "Traceback" in err:
         problems.append("traceback")

@@ -397,18 +397,63 @@ def test_one_and_two_dask_workers_in_any_order_write_identical_cases(spec_file, 
 
 
 # --- resume ---------------------------------------------------------------------------------
-def _run_until(tmp_path, name, argv, journal, lines, sig):
-    """Start ``gear-sim ARGV`` in its own process group, and once the journal holds
-    ``lines`` lines send ``sig`` to the whole group (as a terminal's Ctrl-C does, or a
+#: a sitecustomize for the processes of an interrupted run (the command and its Dask
+#: workers, which inherit PYTHONPATH): every case passes a gate before it starts, which the
+#: test opens for a number of cases; the next one is then in flight, held at the gate,
+#: whatever the speed of the code, when the test sends its signal
+GATE = """
+import os
+if os.environ.get("GEAR_SIM_TEST_GATE"):
+    import functools, time
+    from pathlib import Path
+    import gear_sim_ros.apps.dataset as _D
+    _real = _D.run_case
+
+    @functools.wraps(_real)
+    def run_case(row, out_dir):
+        if "gear_sim_warm_" not in str(out_dir):
+            gate = Path(os.environ["GEAR_SIM_TEST_GATE"])
+            k = 0
+            while True:                    # a ticket: started-0, started-1, ...
+                try:
+                    os.close(os.open(gate / f"started-{k}", os.O_CREAT | os.O_EXCL))
+                    break
+                except FileExistsError:
+                    k += 1
+            while k >= int((gate / "allow").read_text()):
+                time.sleep(0.005)
+        return _real(row, out_dir)
+    _D.run_case = run_case
+"""
+
+
+def _run_until(tmp_path, name, argv, allow, sig):
+    """Start ``gear-sim ARGV`` in its own process group with the gate open for ``allow``
+    cases; once case ``allow`` is held at the gate (in flight) and the journal holds the
+    ``allow`` done, send ``sig`` to the whole group (as a terminal's Ctrl-C does, or a
     kill of everything). Returns (exit code, output)."""
+    gate = tmp_path / f"gate-{name}"
+    gate.mkdir()
+    (gate / "allow").write_text(str(allow))
+    site = tmp_path / "site"
+    site.mkdir(exist_ok=True)
+    (site / "sitecustomize.py").write_text(GATE)
+    out = Path(argv[argv.index("--out") + 1])
+    journal = out / ".journal.jsonl"
     log_path = tmp_path / f"{name}.log"
+    e = dict(env(), PYTHONPATH=os.pathsep.join([str(site), str(ROOT)]),
+             GEAR_SIM_TEST_GATE=str(gate))
     with open(log_path, "w") as log:
         p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", *argv], cwd=ROOT,
-                             env=env(), stdout=log, stderr=subprocess.STDOUT,
+                             env=e, stdout=log, stderr=subprocess.STDOUT,
                              start_new_session=True)
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and p.poll() is None:
-            if journal.exists() and journal.read_text().count("\n") >= lines:
+        deadline = time.monotonic() + 180
+        done_before = journal.read_text().count("\n") if journal.exists() else 0
+        while True:
+            assert time.monotonic() < deadline and p.poll() is None, log_path.read_text()
+            held = (gate / f"started-{allow}").exists()
+            done = journal.read_text().count("\n") - done_before if journal.exists() else 0
+            if held and done >= allow:
                 break
             time.sleep(0.01)
         os.killpg(p.pid, sig)
@@ -436,17 +481,19 @@ def test_an_interrupted_and_a_killed_run_resume_losing_only_the_cases_in_flight(
     out = tmp_path / "ds"
     journal = out / ".journal.jsonl"
     argv = ["dataset", str(spec), "--out", str(out), "--workers", "1"]
-    # Ctrl-C: the command stops its cluster quietly and writes the manifest of what is done
-    rc, text = _run_until(tmp_path, "interrupted", argv, journal, 2, signal.SIGINT)
-    assert rc == 130 and "gear-sim: interrupted" in text and "Traceback" not in text, text
+    # Ctrl-C while the third case is in flight: the command stops its cluster quietly and
+    # writes the manifest of what is done
+    rc, text = _run_until(tmp_path, "interrupted", argv, 2, signal.SIGINT)
+    assert rc == 130 and "gear-sim: interrupted (SIGINT)" in text, text
+    assert "Traceback" not in text, text
     status = [r["status"] for r in manifest(out)]
-    n_ok = status.count("ok")
-    assert n_ok >= 2 and status.count("missing") == 10 - n_ok, text
-    # the same command again resumes; this time it is killed (SIGKILL, no clean-up)
-    rc, text = _run_until(tmp_path, "killed", argv, journal, n_ok + 2, signal.SIGKILL)
-    assert rc == -signal.SIGKILL and f"{n_ok} complete from an earlier run" in text, text
+    assert status.count("ok") == 2 and status.count("missing") == 8, text
+    # the same command again resumes; this time it is killed (SIGKILL, no clean-up) while
+    # its third case is in flight
+    rc, text = _run_until(tmp_path, "killed", argv, 2, signal.SIGKILL)
+    assert rc == -signal.SIGKILL and "2 complete from an earlier run" in text, text
     done = [json.loads(x) for x in journal.read_text().splitlines() if x.strip()]
-    assert n_ok + 2 <= len(done) < 10, text
+    assert len(done) == 4, text
     # a stale temporary file, and a complete case damaged after the fact
     (out / "case-0123456789abcdef.mcap.part").write_bytes(b"half a case")
     damaged = out / done[-1]["files"]["mcap"]["file"]
@@ -454,9 +501,9 @@ def test_an_interrupted_and_a_killed_run_resume_losing_only_the_cases_in_flight(
         f.truncate(damaged.stat().st_size // 2)
     assert (out / ".lock").exists()          # left by the killed run
     plan = D.plan_dataset(spec, out)
-    assert len(plan.complete) == len(done) - 1 and len(plan.todo) == 11 - len(done)
+    assert len(plan.complete) == 3 and len(plan.todo) == 7
     s = D.run_plan(plan, workers=0, progress=False, say=lambda m: None)
-    assert s.ok and s.skipped == len(done) - 1 and s.written == 11 - len(done)
+    assert s.ok and s.skipped == 3 and s.written == 7
     assert not list(out.glob("*.part")) and not (out / ".lock").exists()
     assert not journal.exists()
     rows = manifest(out)
@@ -466,6 +513,19 @@ def test_an_interrupted_and_a_killed_run_resume_losing_only_the_cases_in_flight(
     assert [r["sha256"] for r in manifest(tmp_path / "fresh")] == [r["sha256"] for r in rows]
     again = D.run_dataset(spec, out, workers=0)
     assert again.skipped == 10 and again.written == 0
+
+
+@pytest.mark.system
+def test_sigterm_stops_a_run_as_ctrl_c_does(tmp_path):
+    spec = write_spec(tmp_path / "spec.yaml", {
+        "seed": 4, "duration_s": 0.5, "settle_s": 0.0, "random": {"cases": 4},
+        "scenario": "none"})
+    out = tmp_path / "ds"
+    rc, text = _run_until(tmp_path, "term", ["dataset", str(spec), "--out", str(out),
+                                             "--workers", "1"], 1, signal.SIGTERM)
+    assert rc == 128 + signal.SIGTERM and "interrupted (SIGTERM)" in text, text
+    assert "Traceback" not in text, text
+    assert [r["status"] for r in manifest(out)].count("ok") == 1
 
 
 def test_a_changed_spec_redoes_only_the_changed_cases(tmp_path):
@@ -598,6 +658,17 @@ def test_an_existing_dask_scheduler_and_worker_on_localhost(spec_file, reference
     procs = [subprocess.Popen([str(dask), "scheduler", "--port", str(port), *local],
                               stdout=logs[0], stderr=subprocess.STDOUT, env=env())]
     try:
+        # a user starts the dataset once the scheduler is up (gear-sim refuses one that
+        # does not answer, in a few seconds)
+        deadline = time.monotonic() + 120
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1.0).close()
+                break
+            except OSError:
+                assert time.monotonic() < deadline and procs[0].poll() is None, \
+                    (tmp_path / "scheduler.log").read_text()
+                time.sleep(0.1)
         procs.append(subprocess.Popen([str(dask), "worker", address, "--nworkers", "1",
                                        "--nthreads", "1", *local],
                                       stdout=logs[1], stderr=subprocess.STDOUT, env=env()))

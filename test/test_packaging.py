@@ -578,7 +578,8 @@ def test_the_other_executables(installed, tmp_path, recording):
                   expect=("gear_sim_ros.ros.simulator_node",))
     installed.run(tmp_path, "replay", str(path), "--rate", "10",
                   expect=("gear_sim_ros.ros.replay_node",))
-    # the recorder alone: up, subscribed, and on Ctrl-C a finished (empty) file
+    # the recorder alone: up, subscribed, and on Ctrl-C a finished (empty) file, reported
+    # as the failed recording it is (no stream arrived: exit 3)
     rec = tmp_path / "alone.mcap"
     proc = installed.popen(tmp_path, "recorder", "--ros-args", "-p", f"output:={rec}")
     try:
@@ -586,6 +587,6 @@ def test_the_other_executables(installed, tmp_path, recording):
         code = proc.stop(signal.SIGINT)
     finally:
         proc.kill()
-    assert code == 0, (installed.kind, proc.err)
+    assert code == 3 and "no stream arrived" in proc.err, (installed.kind, code, proc.err)
     installed.check_report(proc.report, expect=("gear_sim_ros.ros.recorder_node",))
     vibration_count(rec)                    # a finished file: summary and footer
