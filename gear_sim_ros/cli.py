@@ -197,7 +197,7 @@ def _inside(name: str | os.PathLike[str], folder: Path) -> bool:
 
 
 def _run_analyze(args: argparse.Namespace) -> int:
-    from .apps.offline import analyze_recording
+    from .apps.reports.analyze import analyze_recording
     with _output_folder(args.out), _option_names(window_s="--window-s", hop_s="--hop-s",
                                                   channel="--channel"):
         s = analyze_recording(args.file, args.out, args.channel, args.window_s, args.hop_s,
@@ -327,7 +327,7 @@ def _workers_or_scheduler(args: argparse.Namespace) -> None:
 
 
 def _run_dataset(args: argparse.Namespace) -> int:
-    from .apps.dataset import plan_dataset, run_plan
+    from .dataset import plan_dataset, run_plan
     _workers_or_scheduler(args)
     with _output_folder(args.out):        # checks only: the plan writes nothing
         plan = plan_dataset(args.spec, args.out)

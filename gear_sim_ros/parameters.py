@@ -357,6 +357,7 @@ DETECTOR = (
               default=1.0, unit="m/s^2"),
 )
 
+_COMPRESSIONS = ("zstd", "lz4", "none")
 #: the recorder's parameters
 RECORDER = (
     ParamSpec("output", str, "MCAP file to write (empty: gear_sim_<date>_<time>.mcap here)",
@@ -371,7 +372,7 @@ RECORDER = (
               0.0, 1e6, read_only=True, default=0.0, unit="MB"),
     ParamSpec("split_duration_s", float, "start a new file after this many seconds (0: never)",
               0.0, 1e7, read_only=True, default=0.0, unit="s"),
-    ParamSpec("compression", str, "chunk compression", choices=("zstd", "lz4", "none"),
+    ParamSpec("compression", str, "chunk compression", choices=_COMPRESSIONS,
               read_only=True, default="zstd"),
 )
 
@@ -388,3 +389,28 @@ def help_lines(specs: Iterable[ParamSpec], defaults: dict) -> list[str]:
         lines.append(f"  {s.name:<22} {s.type.__name__:<5}{rng:<18} default {d!r}{ro}")
         lines.append(f"      {s.description}")
     return lines
+
+
+def spec_named(specs: Iterable[ParamSpec], name: str) -> ParamSpec:
+    """The spec of ``name`` in a table (KeyError if it has none)."""
+    for s in specs:
+        if s.name == name:
+            return s
+    raise KeyError(name)
+
+
+#: the chunk compressions of MCAP files (the recorder's and a dataset's)
+COMPRESSIONS = _COMPRESSIONS
+
+#: the top-level settings of a dataset spec (gear-sim dataset): the stream's own where a
+#: case has the same setting as the simulator node, the recorder's compression
+DATASET = (
+    ParamSpec("seed", int, "master seed of the design (each case's own seed is drawn from "
+              "it unless given)", 0, 2 ** 31 - 1, default=0),
+    ParamSpec("duration_s", float, "simulated seconds recorded per case", 0.0, 1e5,
+              default=20.0, unit="s", low_open=True),
+    spec_named(STREAM, "settle_s"),
+    spec_named(STREAM, "block_size"),
+    spec_named(STREAM, "frame_id"),
+    spec_named(RECORDER, "compression"),
+)

@@ -6,7 +6,8 @@ PointCloud2 used as what it is underneath: a stamped, self-describing table.
 
 * ``height = 1``, ``width`` = rows (samples in the block);
 * one ``PointField`` per column (``count = 1``), named for what it holds,
-  unit in the README (accelerations float32 in m/s^2, like a DAQ);
+  unit in the topic registry (:mod:`gear_sim_ros.topics`; accelerations float32
+  in m/s^2, like a DAQ);
 * ``header.stamp`` = time of the first row; for sample streams the stamps of
   consecutive blocks advance by exactly ``width / sample_rate``, so the rate
   is recoverable and a gap is detectable from the stamps alone
@@ -25,10 +26,10 @@ from typing import Any
 import numpy as np
 
 from .errors import GearSimError
+from .topics import ACC_COLUMNS
 
-#: the accelerometer columns of the vibration stream (m/s^2): x off the line of
-#: action, y along it, z axial, at the pinion's and the gear's bearings
-ACC_COLUMNS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
+__all__ = ["ACC_COLUMNS", "TableError", "layout", "pack", "read_columns", "read_table",
+           "stamp_ns", "stamp_to_ns"]
 
 # sensor_msgs/PointField datatype constants
 INT8, UINT8, INT16, UINT16, INT32, UINT32, FLOAT32, FLOAT64 = range(1, 9)
@@ -120,58 +121,3 @@ def stamp_ns(sample_index: int, sample_rate: float) -> int:
 def stamp_to_ns(stamp: Any) -> int:
     """``builtin_interfaces/Time`` (or anything with sec, nanosec) to integer ns."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-#: version of the stream's format (columns and topics); 0.1 had no tooth counts in
-#: its condition topic, 0.2 had them but no ``format_version`` (read as 2), 3 had
-#: no ``breakage_shape`` (its breaks are all ``entering``, code 0), 4 had no
-#: non-stationary columns (``speed_ramp_s`` ... ``load_noise_bandwidth_hz``: all 0, none),
-#: 5 had no ``coulomb_mu_mode`` (its coulomb model took the mean EHL mu, code 0, unless
-#: a constant was set: its ``coulomb_mu`` column holds the mu in use either way)
-FORMAT_VERSION = 6
-
-#: the units of every column of the simulator's topics (published on the latched
-#: ``gearbox/units`` topic as JSON, so a recording names its own units)
-UNITS = {
-    "gearbox/vibration": {**{c: "m/s^2" for c in ACC_COLUMNS},
-                          "pinion_angle": "rad", "gear_angle": "rad"},
-    "gearbox/ground_truth": {"pinion_speed": "rad/s", "gear_speed": "rad/s",
-                             "mesh_force": "N", "transmission_error": "m",
-                             "mesh_stiffness": "N/m", "friction_force": "N"},
-    "gearbox/condition": {"sample_index": "1", "sample_rate_hz": "Hz",
-                          "friction_model": "code: 0 none, 1 coulomb, 2 ehl",
-                          "broken_tooth": "1",
-                          "breakage_shape": "code: 0 entering, 1 leaving, 2 tip, 3 uniform",
-                          "severity": "1 (fraction the broken tooth loses)",
-                          "speed_rpm": "rpm", "load_torque_nm": "N m",
-                          "viscosity_mpas": "mPa s", "roughness_um": "um",
-                          "coulomb_mu_mode": "code: 0 mean_ehl, 1 fixed", "coulomb_mu": "1",
-                          "sensor_noise_ms2": "m/s^2 RMS", "speed_ramp_s": "s",
-                          "speed_fluctuation_rpm": "rpm", "speed_fluctuation_period_s": "s",
-                          "load_ripple_nm": "N m",
-                          "load_ripple_order": "1 (per load-shaft revolution)",
-                          "load_noise_nm": "N m RMS", "load_noise_bandwidth_hz": "Hz",
-                          "teeth_pinion": "1",
-                          "teeth_gear": "1", "ratio": "1 (gear speed / pinion speed)",
-                          "format_version": "1"},
-    "gearbox/stream_end": {"blocks": "1", "first_sample_index": "1", "end_sample_index": "1",
-                           "sample_rate_hz": "Hz"},
-    # one column per analysed channel and indicator: <channel>.<indicator>, with
-    # k the mesh harmonic and n the sideband order (gear_sim_ros.analysis.indicators)
-    "gearbox/indicators": {"t_start_s": "s", "t_end_s": "s", "shaft_hz": "Hz",
-                           "speed_variation": "1 (relative change of the shaft rate)",
-                           "nonstationary": "1 (flag)",
-                           "<channel>.rms": "m/s^2 RMS", "<channel>.kurtosis": "1",
-                           "<channel>.crest_factor": "1", "<channel>.mesh_<k>": "m/s^2 peak",
-                           "<channel>.lsb_<k>_<n>": "m/s^2 peak",
-                           "<channel>.usb_<k>_<n>": "m/s^2 peak",
-                           "<channel>.si_<k>": "m/s^2 peak", "<channel>.ser_<k>": "1",
-                           "<channel>.fm0": "1", "<channel>.fm4": "1", "<channel>.m6a": "1",
-                           "<channel>.m8a": "1", "<channel>.na4": "1",
-                           "<channel>.energy_ratio": "1"},
-}
-
-
-def units_document(version: str) -> dict:
-    """What ``gearbox/units`` carries: the format version, the package version, the units."""
-    return {"format_version": FORMAT_VERSION, "gear_sim_ros": version, "units": UNITS}

@@ -256,7 +256,7 @@ def test_there_are_enough_generated_cases():
 def valid(tmp_path_factory):
     from test_cli_errors import write_recording
 
-    from gear_sim_ros.apps import dataset as D
+    from gear_sim_ros import dataset as D
     d = tmp_path_factory.mktemp("valid")
     rec = d / "run.mcap"
     write_recording(rec, 2.0)

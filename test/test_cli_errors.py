@@ -217,7 +217,7 @@ def test_analyze_no_window_or_spectrum_segment_spans_the_gap(gap_analysis):
 
 def test_welch_of_stretches_is_free_of_the_splice():
     from gear_sim_ros.analysis.spectrum import welch_amplitude_spectrum
-    from gear_sim_ros.apps.offline import contiguous_welch
+    from gear_sim_ros.apps.analyze import contiguous_welch
     fs, n = 51200.0, 40000
     t = np.arange(n) / fs
     a = np.sin(2 * np.pi * 1450 * t)
@@ -235,7 +235,7 @@ def test_welch_of_stretches_is_free_of_the_splice():
 def test_trend_lines_break_between_windows_not_one_hop_apart():
     from types import SimpleNamespace
 
-    from gear_sim_ros.apps.offline import trend_breaks
+    from gear_sim_ros.apps.analyze import trend_breaks
     fs = 51200.0
     win = lambda t0: SimpleNamespace(t_start_s=t0)  # noqa: E731
     gaps = [{"t_start_s": 1.0, "t_end_s": 1.05}]

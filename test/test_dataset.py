@@ -19,7 +19,7 @@ import pytest
 import yaml
 
 from gear_sim_ros import __version__
-from gear_sim_ros.apps import dataset as D
+from gear_sim_ros import dataset as D
 from gear_sim_ros.parameters import CONDITION_KEYS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -196,14 +196,14 @@ def test_the_command_refuses_a_bad_spec_before_anything_exists(tmp_path, capsys)
 def test_too_little_disk_space_is_refused_with_one_line(spec_file, tmp_path, monkeypatch,
                                                          capsys):
     from gear_sim_ros.cli import main
-    monkeypatch.setattr(D, "free_bytes", lambda path: 5_000_000)
+    monkeypatch.setattr(D.plan, "free_bytes", lambda path: 5_000_000)
     out = tmp_path / "ds"
     assert main(["dataset", str(spec_file), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not enough disk space: the 6 case(s) to run need up to" in err[0]
     assert "5.0 MB free" in err[0] and not out.exists()
     # the estimate is an upper bound of what the cases write
-    need = sum(D.estimate_bytes(r) for r in D.load_spec(spec_file).rows)
+    need = sum(D.plan.estimate_bytes(r) for r in D.load_spec(spec_file).rows)
     assert need > 0
 
 
@@ -329,7 +329,7 @@ def test_offline_analysis_and_the_readers_accept_a_case(reference, tmp_path):
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
-    from gear_sim_ros.apps.offline import analyze_recording
+    from gear_sim_ros.apps.reports.analyze import analyze_recording
     from gear_sim_ros.recording.reader import made_by, topics
     row = manifest(reference)[3]
     path = reference / row["file"]
@@ -406,7 +406,7 @@ import os
 if os.environ.get("GEAR_SIM_TEST_GATE"):
     import functools, time
     from pathlib import Path
-    import gear_sim_ros.apps.dataset as _D
+    import gear_sim_ros.dataset.case as _D
     _real = _D.run_case
 
     @functools.wraps(_real)
@@ -616,9 +616,10 @@ print(json.dumps({{"rc": rc, "err": err.getvalue(), "files": os.listdir("{small}
     # wrote there): the cases that do not fit fail, the others are complete, no half file
     got = _in_small_filesystem(tmp_path, "12m", f"""
 import contextlib, io, json, os
-import gear_sim_ros.apps.dataset as D
+import gear_sim_ros.dataset as D
+import gear_sim_ros.dataset.plan
 from gear_sim_ros.cli import main
-D.free_bytes = lambda path: 10 ** 12
+gear_sim_ros.dataset.plan.free_bytes = lambda path: 10 ** 12
 err = io.StringIO()
 with contextlib.redirect_stderr(err):
     rc = main(["dataset", "{spec_file}", "--out", "{small}/ds", "--workers", "0"])

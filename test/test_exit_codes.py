@@ -91,7 +91,7 @@ def test_exit_3_a_recording_without_a_stream(tmp_path):
 
 
 def test_exit_3_a_detector_that_fails_on_cases(tmp_path):
-    from gear_sim_ros.apps import dataset as D
+    from gear_sim_ros import dataset as D
     spec = tmp_path / "spec.yaml"
     spec.write_text("seed: 2\nduration_s: 1.0\nsettle_s: 0.1\ngrid: {severity: [0.0, 1.0]}\n"
                     "random: {cases: 2}\nscenario: {kind: onset, onset_s: [0.3, 0.6]}\n")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from gear_sim_ros.flow import FlowWindow
+from gear_sim_ros.flow_window import FlowWindow
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 51200.0

@@ -548,7 +548,7 @@ def test_analyze_a_recording(installed, tmp_path, recording):
     path, _ = recording
     out = tmp_path / "report"
     installed.run(tmp_path, "analyze", str(path), "--out", str(out),
-                  expect=("gear_sim_ros.apps.offline", "gear_sim_ros.recording.reader"))
+                  expect=("gear_sim_ros.apps.reports.analyze", "gear_sim_ros.recording.reader"))
     rows = list(csv.DictReader(open(out / "indicators.csv")))
     assert len(rows) >= 3                   # 3 s, 1 s windows every 0.5 s
     for f in ("spectrum.png", "spectrogram.png", "trends.png"):

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gear_sim_ros.physics.periodic import period_samples
+from gear_sim_ros.physics.fastpath import period_samples
 from gear_sim_ros.physics.simulator import GearboxSimulator
 
 FS = 51200

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gear_sim_ros import dataset as D
 from gear_sim_ros.analysis.scoring import auc_standard_error
-from gear_sim_ros.apps import dataset as D
 from gear_sim_ros.apps import score as S
 
 #: 10 cases of 3 s: healthy and 100 % broken, onset drawn in 1-2 s

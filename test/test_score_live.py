@@ -5,7 +5,7 @@ import sys
 import numpy as np
 import pytest
 
-from gear_sim_ros.apps import dataset as D
+from gear_sim_ros import dataset as D
 from gear_sim_ros.apps import score as S
 
 pytestmark = pytest.mark.system

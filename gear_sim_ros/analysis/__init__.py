@@ -4,7 +4,9 @@
 * :mod:`.indicators`  mesh lines, sidebands, SER, TSA metrics (FM0, FM4, NA4...);
 * :mod:`.monitor`     :class:`WindowedMonitor`, the windowed engine of the
   diagnostics node and of the offline analysis;
-* :mod:`.gaps`        contiguity of a sample stream from its stamps.
+* :mod:`.gaps`        contiguity of a sample stream from its stamps;
+* :mod:`.kernels`     the compiled (numba) kernels behind the indicators' shortcuts;
+* :mod:`.scoring`     the detector protocol's metrics (labels, delay, AUC, NAB).
 """
 
-__all__ = ["errors", "fast", "gaps", "indicators", "monitor", "spectrum"]
+__all__ = ["errors", "gaps", "indicators", "kernels", "monitor", "scoring", "spectrum"]

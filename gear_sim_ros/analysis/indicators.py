@@ -257,7 +257,7 @@ class IndicatorEngine:
         it), by the shortcuts of :mod:`.fast`: about 3 rffts' time instead of 11.
         A line too close to the Nyquist frequency to be read is NaN.
         """
-        from . import fast
+        from . import kernels as fast
         x = np.atleast_2d(np.asarray(x, dtype=float))
         n = x.shape[-1]
         self.check_window(n, fs, shaft_hz)
@@ -291,9 +291,9 @@ class IndicatorEngine:
     def _lines(self, spec: np.ndarray, n: int, fs: float, freqs: np.ndarray,
                synchronous: bool) -> np.ndarray:
         """Amplitudes (channels, *freqs.shape) of the lines nearest ``freqs``, read from
-        the rect rfft ``spec`` through the window (see :func:`.fast.windowed_bins`),
+        the rect rfft ``spec`` through the window (see :func:`.kernels.windowed_bins`),
         with :func:`.spectrum.interpolated_peak`'s search and refinement."""
-        from . import fast
+        from . import kernels as fast
         taps = len(fast.COSINE_SUM[self.window]) - 1
         nb = spec.shape[-1]
         df = fs / n

@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..table import ACC_COLUMNS
-from .fast import shaft_rate_hz, unwrapped_span
 from .gaps import GapDetector
 from .indicators import GearSpec, IndicatorEngine, minimum_window, synchronous_window
+from .kernels import shaft_rate_hz, unwrapped_span
 
 #: the channels analysed by default: every accelerometer column of the stream
 ACC_CHANNELS = ACC_COLUMNS
@@ -92,7 +92,7 @@ class WindowedMonitor:
         if not window_s >= 0:
             raise ValueError(f"window_s = {window_s!r} is not allowed: must be > 0, or 0 for "
                              "automatic")
-        from .fast import warm_up
+        from .kernels import warm_up
         warm_up()          # compiled kernels ready before the first window, not in it
         if not hop_s > 0:
             raise ValueError(f"hop_s = {hop_s!r} is not allowed: must be > 0")

@@ -1,14 +1,18 @@
 """Applications on top of the physics, analysis and recording layers (no rclpy).
 
+* :mod:`.analyze`  ``gear-sim analyze``: a recording into indicators, spectra, gaps;
 * :mod:`.study`    the paper's study (Figures 1, 2, 4, 5, 6): ``gear-sim study``;
-* :mod:`.offline`  ``gear-sim analyze``: a recording into CSV and plots;
+* :mod:`.sweeps`   ``gear-sim study --sweeps``: the claim map;
+* :mod:`.score`    ``gear-sim score``: detectors against a dataset's ground truth;
 * :mod:`.bench`    ``gear-sim bench``: the benchmarks (those of the ROS side start
   ``gear-sim`` processes, they import no rclpy here);
-* :mod:`.dataset`  ``gear-sim dataset``: labelled datasets from a YAML spec;
-* :mod:`.engine`   the map interface over Dask distributed that runs its cases.
+* :mod:`.engine`   the map interface over Dask distributed that runs batches;
+* :mod:`.plots`    the figures and reports of the above, from the records they return.
+
+Labelled datasets (``gear-sim dataset``) are :mod:`gear_sim_ros.dataset`.
 
 Modules are imported on demand (``from gear_sim_ros.apps import study``), so
 that ``gear-sim analyze`` does not load the integrator.
 """
 
-__all__ = ["bench", "dataset", "engine", "offline", "study"]
+__all__ = ["analyze", "bench", "engine", "plots", "score", "study", "sweeps"]

@@ -496,7 +496,7 @@ def run_dataset_benchmark(cases: int = 16, seconds: float = 5.0, quick: bool = F
     import tempfile
     from pathlib import Path
 
-    from .dataset import integrate_only, load, parse_spec, plan_dataset, run_plan, warm_up
+    from ..dataset import integrate_only, load, parse_spec, plan_dataset, run_plan, warm_up
     from .engine import Engine
     if quick:
         cases, seconds, repeats = 4, 1.0, 1

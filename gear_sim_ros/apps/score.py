@@ -57,8 +57,8 @@ from typing import Any, cast
 
 import numpy as np
 
-from ..analysis.fast import shaft_rate_hz
 from ..analysis.indicators import GearSpec, IndicatorEngine
+from ..analysis.kernels import shaft_rate_hz
 from ..analysis.scoring import (
     FAULTY,
     HEALTHY,
@@ -226,7 +226,7 @@ def windows_of(samples: int, fs: float, proto: Protocol) -> tuple[np.ndarray, np
 
 def score_case(job: dict) -> dict:
     """Every detector over the windows of one case: scores and alarms per window."""
-    from .dataset import read_case_columns
+    from ..dataset import read_case_columns
     proto = Protocol(**job["protocol"])
     fs = float(job["sample_rate_hz"])
     cols = read_case_columns(job["path"], WINDOW_CHANNELS)
@@ -311,7 +311,7 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
                 scheduler: str | None = None,
                 say: Callable[[str], object] = lambda m: None) -> dict:
     """Score ``detectors`` over a dataset; writes the report into ``out_dir``."""
-    from .dataset import load
+    from ..dataset import load
     from .engine import Engine
     proto.check()
     if not detectors:

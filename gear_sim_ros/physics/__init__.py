@@ -7,9 +7,9 @@
 * :mod:`.kernel`     the compiled RK4 integrator and anti-alias filter;
 * :mod:`.simulator`  :class:`GearboxSimulator`, blocks of samples;
 * :mod:`.stream`     :class:`VibrationStream`, blocks with scheduled condition changes;
-* :mod:`.periodic`   the fast path: replaying the periodic steady state;
+* :mod:`.fastpath`   the fast path: replaying the periodic steady state;
 * :mod:`.load`       the random load fluctuation (seeded, band-limited).
 """
 
-__all__ = ["errors", "friction", "geometry", "kernel", "load", "mesh", "model", "periodic",
+__all__ = ["errors", "friction", "geometry", "kernel", "load", "mesh", "model", "fastpath",
            "simulator", "stream"]

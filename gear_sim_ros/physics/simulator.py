@@ -55,6 +55,7 @@ import numpy as np
 from ..errors import ParameterError, check_range
 from ..parameters import CONDITION, RPM, spec_by_field
 from . import kernel as K
+from .fastpath import MAX_TURNS, Orbit, OrbitWatch, Snapshot, period_samples
 from .load import LoadNoise
 from .mesh import build_mesh_table
 from .model import (
@@ -67,7 +68,6 @@ from .model import (
     speed_controller_mode,
     static_equilibrium,
 )
-from .periodic import MAX_TURNS, Orbit, OrbitWatch, Snapshot, period_samples
 
 #: group delay of the accelerometers' anti-alias filter, in output samples
 ANTIALIAS_DELAY_SAMPLES = 8

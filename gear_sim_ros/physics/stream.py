@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..parameters import condition_specs
-from ..table import FORMAT_VERSION
+from ..topics import FORMAT_VERSION
 from .model import Condition
 from .simulator import GearboxSimulator, SimBlock
 
@@ -119,7 +119,7 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
     (pinion, gear) gives ``teeth_pinion``, ``teeth_gear`` and ``ratio`` (gear
     speed / pinion speed), so that an analysis of the stream needs no parameters
     file (the shipped one is wrong when the simulator ran with another);
-    ``format_version`` the stream's format (:data:`~gear_sim_ros.table.FORMAT_VERSION`).
+    ``format_version`` the stream's format (:data:`~gear_sim_ros.topics.FORMAT_VERSION`).
     """
     d = cond.describe()
     f8 = lambda v: np.array([v], dtype=np.float64)  # noqa: E731

@@ -23,10 +23,19 @@ from typing import BinaryIO
 from mcap.writer import CompressionType, Writer
 
 from .. import __version__
+from ..topics import QoS
 from .errors import RecordingError
 from .schema import full_definition
 
 INFINITE = {"sec": 9223372036, "nsec": 854775807}
+
+
+def schema_text(type_name: str) -> str:
+    """The ``ros2msg`` schema of a type: the shipped text of the simulator's types (a
+    dataset worker needs no ROS share folder; a test holds it equal to an install's),
+    else read from the installed .msg files."""
+    from .encode import DEFINITIONS
+    return DEFINITIONS.get(type_name) or full_definition(type_name)
 
 
 def qos_profile(history: str = "keep_last", depth: int = 10, reliability: str = "reliable",
@@ -43,6 +52,12 @@ def qos_profile(history: str = "keep_last", depth: int = 10, reliability: str = 
             "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions)}
 
 
+def offered_qos(q: QoS) -> str:
+    """``offered_qos_profiles`` of a publisher with the registry's QoS ``q``."""
+    return qos_yaml(qos_profile(history=q.history, depth=q.depth, reliability=q.reliability,
+                                durability=q.durability))
+
+
 def qos_yaml(*profiles: dict) -> str:
     """``offered_qos_profiles`` text for the given profiles (default: one default profile)."""
     import yaml
@@ -57,28 +72,38 @@ class _Channel:
     id: int = -1
 
 
+#: the chunk compressions the mcap library offers (zstd at its library's level 3)
+COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
+                "none": CompressionType.NONE}
+
+
 class McapWriter:
     """Writes one recording, optionally split into numbered files.
 
     ``path`` ``run.mcap`` gives ``run.mcap`` (or ``run_0000.mcap``,
     ``run_0001.mcap``... when splitting by ``split_bytes`` or
     ``split_seconds`` of log time). An existing file is refused unless
-    ``overwrite``.
+    ``overwrite``. ``stream``: write into this binary file object instead (one
+    file, named ``path`` in messages; the writer closes it); a dataset case hashes
+    what it writes that way.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, overwrite: bool = False,
                  compression: str = "zstd", chunk_size: int = 1 << 20, split_bytes: int = 0,
-                 split_seconds: float = 0.0, flush_s: float = 1.0) -> None:
+                 split_seconds: float = 0.0, flush_s: float = 1.0,
+                 stream: BinaryIO | None = None) -> None:
         self.path = Path(path)
-        if self.path.suffix != ".mcap":
+        if self.path.suffix not in (".mcap", ".part") or (
+                self.path.suffix == ".part" and not self.path.stem.endswith(".mcap")):
             raise RecordingError(f"{self.path}: the output file must end in .mcap")
-        comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
-                "none": CompressionType.NONE}.get(compression)
+        comp = COMPRESSIONS.get(compression)
         if comp is None:
-            raise RecordingError(f"compression = {compression!r} is not allowed: zstd, lz4 "
-                                 "or none")
+            raise RecordingError(f"compression = {compression!r} is not allowed: "
+                                 + ", ".join(COMPRESSIONS))
         if split_bytes < 0 or split_seconds < 0:
             raise RecordingError("split sizes must be >= 0 (0: no split)")
+        if stream is not None and (split_bytes or split_seconds):
+            raise RecordingError("a writer into a stream does not split")
         self.overwrite = overwrite
         self.compression = comp
         self.chunk_size = chunk_size
@@ -95,7 +120,9 @@ class McapWriter:
         self._last_flush = time.monotonic()
         self._schema_ids: dict[str, int] = {}
         self._seq: dict[str, int] = {}
-        if not self.split:
+        self._given_stream = stream
+        self._metadata: list[tuple[str, dict[str, str]]] = []
+        if not self.split and stream is None:
             self._check_free(self.path)
 
     def _check_free(self, p: Path) -> None:
@@ -121,11 +148,15 @@ class McapWriter:
 
     def _open(self, log_time_ns: int) -> None:
         p = self._next_path()
-        self._check_free(p)
-        try:
-            self._stream = open(p, "wb")
-        except OSError as e:
-            raise RecordingError(f"{p}: cannot open for writing ({e.strerror})") from None
+        if self._given_stream is not None:
+            self._stream, self._given_stream = self._given_stream, None
+        else:
+            self._check_free(p)
+            try:
+                self._stream = open(p, "wb")
+            except OSError as e:
+                raise RecordingError(f"{p}: cannot open for writing ({e.strerror})") \
+                    from None
         try:
             self._start_file()
         except OSError as e:
@@ -141,6 +172,8 @@ class McapWriter:
         self._schema_ids = {}
         for ch in self.channels.values():
             self._register(ch)
+        for name, data in self._metadata:
+            self._writer.add_metadata(name, data)
 
     def _register(self, ch: _Channel) -> None:
         assert self._writer is not None
@@ -148,17 +181,23 @@ class McapWriter:
         if sid is None:
             sid = self._writer.register_schema(
                 name=ch.type_name, encoding="ros2msg",
-                data=full_definition(ch.type_name).encode())
+                data=schema_text(ch.type_name).encode())
             self._schema_ids[ch.type_name] = sid
         ch.id = self._writer.register_channel(
             topic=ch.topic, message_encoding="cdr", schema_id=sid,
             metadata={"offered_qos_profiles": ch.qos})
 
+    def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
+        """A metadata record (name, string to string), in every file of the recording."""
+        self._metadata.append((name, dict(data)))
+        if self._writer is not None:
+            self._writer.add_metadata(name, dict(data))
+
     def add_channel(self, topic: str, type_name: str, qos: str | None = None) -> None:
         """Declare a topic (``pkg/msg/Type``) before writing its messages."""
         if topic in self.channels:
             return
-        full_definition(type_name)            # fail early on an unknown type
+        schema_text(type_name)                # fail early on an unknown type
         ch = _Channel(topic, type_name, qos or qos_yaml())
         self.channels[topic] = ch
         self.counts[topic] = 0

@@ -1,4 +1,4 @@
-"""Application-level flow control between processes (see :mod:`gear_sim_ros.flow`).
+"""Application-level flow control between processes (see :mod:`gear_sim_ros.flow_window`).
 
 A consumer of a block stream (diagnostics, recorder, or a user's detector
 that opts in) publishes acknowledgements on ``<stream topic>/ack``: a
@@ -27,7 +27,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from sensor_msgs.msg import PointCloud2
 
-from ..flow import FlowWindow
+from ..flow_window import FlowWindow
 from ..table import read_columns, stamp_to_ns
 from .messages import table_msg
 from .qos import FLOW_QOS, FLOW_WINDOW

@@ -14,7 +14,8 @@ from std_msgs.msg import String
 
 # the condition row is plain (the dataset writer needs it without ROS); here for the nodes
 from ..physics.stream import condition_columns  # noqa: F401
-from ..table import pack, units_document
+from ..table import pack
+from ..topics import units_document
 
 LEVELS = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
           "ERROR": DiagnosticStatus.ERROR, "STALE": DiagnosticStatus.STALE}
@@ -116,7 +117,8 @@ class FloatTable:
 
 
 def units_msg(version: str) -> String:
-    """The latched ``gearbox/units`` message: JSON of :func:`~gear_sim_ros.table.units_document`."""
+    """The latched ``gearbox/units`` message: JSON of
+    :func:`~gear_sim_ros.topics.units_document`."""
     return String(data=json.dumps(units_document(version), sort_keys=True))
 
 

@@ -1,48 +1,39 @@
-"""QoS of the package's topics: one place, so that every node agrees.
+"""rclpy QoS profiles of the package's topics, from the plain ones of the topic registry.
 
-The sample streams are RELIABLE + KEEP_LAST. KEEP_LAST alone does not make
-them lossless: a subscriber that falls more than ``depth`` messages behind
-silently loses the oldest (the writer overwrites unacknowledged samples).
-Our own consumers are lossless by flow control instead (:mod:`.flow`): they
-acknowledge what they have processed and the producer never runs more than
-``FLOW_WINDOW`` blocks ahead of the slowest, well inside ``depth``. KEEP_ALL
-would make ``publish`` block (and then fail) on any slow subscriber, which
-would let an unknown subscriber stall the stream; KEEP_LAST cannot.
+Every node builds its publishers and subscriptions with these; what each profile
+is for, and why, is said in :mod:`gear_sim_ros.topics`.
 """
 
 from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-#: how many blocks a producer may run ahead of the slowest acknowledging consumer
-FLOW_WINDOW = 32
-#: depth of the sample streams: far more than FLOW_WINDOW, so neither the
-#: writer's history nor a flow-controlled reader's queue can overflow
-STREAM_DEPTH = 200
+from .. import topics as T
+from ..topics import FLOW_WINDOW, STREAM_DEPTH
 
-#: the sample streams (vibration, ground truth)
-STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
-#: the operating condition, latched with its history: several changes can go out
-#: in one burst of blocks, and with depth 1 a reader would only get the last of
-#: them (a label lost); a late subscriber gets the changes so far, in order
-CONDITION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                           reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: latched one-row tables (end of stream): a late subscriber gets the last
-LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: /clock as rclcpp publishes it
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.BEST_EFFORT)
-#: acknowledgements of consumers: each carries everything up to its stamp, so
-#: only the newest matters
-FLOW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
-#: indicators and diagnostics (low rate)
-EVENTS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                        reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.VOLATILE)
+__all__ = ["CLOCK_QOS", "CONDITION_QOS", "EVENTS_QOS", "FLOW_QOS", "FLOW_WINDOW",
+           "LATCHED_QOS", "STREAM_DEPTH", "STREAM_QOS", "profile", "qos_of"]
+
+
+def profile(q: T.QoS) -> QoSProfile:
+    """The rclpy profile of a registry QoS."""
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST if q.history == "keep_last" else HistoryPolicy.KEEP_ALL,
+        depth=q.depth,
+        reliability=ReliabilityPolicy.RELIABLE if q.reliability == "reliable"
+        else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if q.durability == "transient_local"
+        else DurabilityPolicy.VOLATILE)
+
+
+def qos_of(topic: T.Topic) -> QoSProfile:
+    """The profile a topic is published and subscribed with."""
+    return profile(topic.qos)
+
+
+STREAM_QOS = profile(T.STREAM)
+CONDITION_QOS = profile(T.CONDITION)
+LATCHED_QOS = profile(T.LATCHED)
+CLOCK_QOS = profile(T.CLOCK)
+FLOW_QOS = profile(T.FLOW)
+EVENTS_QOS = profile(T.EVENTS)

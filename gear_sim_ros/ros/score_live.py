@@ -121,7 +121,7 @@ def run_live(dataset_dir: str | os.PathLike, command: str, out_dir: str,
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from ..apps.dataset import load
+    from ..dataset import load
     proto.check()
     argv = shlex.split(command)
     if not argv:

@@ -1,0 +1,59 @@
+"""Rows: one plain dict per case, everything its data depend on; their hash and names."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from .. import topics as T
+
+#: the columns of the vibration and ground-truth topics (the registry's)
+VIBRATION_COLUMNS = T.VIBRATION.columns
+TRUTH_COLUMNS = T.GROUND_TRUTH.columns
+#: every column a case can give (``channels``); the default: the vibration table
+CHANNELS = VIBRATION_COLUMNS + TRUTH_COLUMNS
+
+
+def canonical(obj: Any) -> str:
+    """JSON with sorted keys and no spaces: what a row's hash is taken of."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def int_hash(obj: Any) -> int:
+    """A 64-bit integer from ``str(obj)`` (seeds of the random streams)."""
+    return int.from_bytes(hashlib.sha256(str(obj).encode()).digest()[:8], "little")
+
+
+def row_hash(row: dict) -> str:
+    """sha256 (hex) of a row's canonical JSON: what a resumed run compares."""
+    return hashlib.sha256(canonical(row).encode()).hexdigest()
+
+
+def case_id(row_or_hash: str | dict) -> str:
+    """``case-<first 16 hex digits of the row's hash>``: a case's name and its files'."""
+    h = row_or_hash if isinstance(row_or_hash, str) else row_hash(row_or_hash)
+    return f"case-{h[:16]}"
+
+
+def describe(cond: dict, seed: int) -> str:
+    """A case's condition and seed in words (error messages)."""
+    return ", ".join(f"{k} {v}" for k, v in cond.items()) + f", seed {seed}"
+
+
+def file_names(row: dict) -> dict:
+    """format -> the case's file name (``case-<id>.mcap``...)."""
+    cid = case_id(row)
+    return {f: f"{cid}.{f}" for f in row["formats"]}
+
+
+def severity_steps(row: dict) -> list[tuple[int, float]]:
+    """``(sample index, severity)`` of each change of a case that changes its fault's
+    severity (a scheduled value equal to the one in force is no change)."""
+    current = float(row["initial"].get("severity", row["condition"]["severity"]))
+    steps = []
+    for k, ch in row["changes"]:
+        if "severity" in ch and float(ch["severity"]) != current:
+            current = float(ch["severity"])
+            steps.append((int(k), current))
+    return steps

@@ -1,0 +1,261 @@
+"""A dataset spec (YAML) validated and expanded into rows, one per case (no rclpy).
+
+Every key is checked before anything runs, with one-line errors naming the key,
+the value and what is allowed. The top-level settings are the ones of the
+parameter table's :data:`~gear_sim_ros.parameters.DATASET` (their ranges and
+defaults are the simulator's and the recorder's own); the condition values
+(``base``, ``grid``, ``random``) are checked against the condition table.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..parameters import DATASET, ParamSpec, condition_specs, spec_named
+from . import design as D
+from .errors import DatasetError
+from .rows import CHANNELS, VIBRATION_COLUMNS, canonical, describe, int_hash, row_hash
+
+#: version of the spec and of the manifest's layout
+DATASET_FORMAT = 1
+FORMATS = ("mcap", "npz", "parquet")
+SEED = spec_named(DATASET, "seed")
+#: every top-level key of a spec
+TOP_KEYS = ("version", *(s.name for s in DATASET), "parameters_file", "channels", "formats",
+            "base", "grid", "random", "scenario", "profile")
+
+
+@dataclass
+class DatasetSpec:
+    """A validated spec: its settings and the expanded rows (one per case)."""
+
+    source: str
+    rows: list
+    text: str = ""                       # the spec file's text (copied into the dataset)
+    settings: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+
+@dataclass
+class _Model:
+    """The model a spec's cases share: the parameters file's groups and values."""
+
+    parameters: dict           # geometry, model, sampling (as the file writes them)
+    values: dict               # every value of the file (the condition's among them)
+    condition: dict            # the file's condition, in engineering units
+    sample_rate: float
+    specs: dict                # condition parameter name -> spec (and "seed")
+
+
+def load_spec(path: str | os.PathLike) -> DatasetSpec:
+    """Read and validate a spec file, expand it into rows (DatasetError on any fault)."""
+    import yaml
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise DatasetError(f"{p}: no such spec file") from None
+    except UnicodeDecodeError as e:
+        raise DatasetError(f"{p}: not a text file (byte {e.start} is not UTF-8); a YAML "
+                           "spec is needed") from None
+    except OSError as e:
+        raise DatasetError(f"{p}: cannot read it ({e.strerror or e})") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise DatasetError(f"{p}: not valid YAML ({str(e).splitlines()[0]})") from None
+    return parse_spec(doc, str(p), base_dir=p.parent, text=text)
+
+
+def parse_spec(doc: Any, source: str = "<spec>", base_dir: str | os.PathLike | None = None,
+               text: str = "") -> DatasetSpec:
+    """Validate a spec given as a mapping and expand it (docs: Datasets)."""
+    s = D.SpecChecker(source)
+    if not isinstance(doc, dict):
+        raise DatasetError(f"{source}: a mapping of spec keys is needed at the top (known: "
+                           + ", ".join(TOP_KEYS) + ")")
+    s.unknown("", doc, TOP_KEYS)
+    version = doc.get("version", DATASET_FORMAT)
+    if version != DATASET_FORMAT:
+        s.fail("version", version, f"{DATASET_FORMAT} (the spec format this gear_sim_ros "
+               "reads)")
+    settings = _settings(s, doc)
+    model = _model(s, doc.get("parameters_file"), source, base_dir)
+    fs = model.sample_rate
+    samples = int(round(settings["duration_s"] * fs))
+    if samples < 1:
+        s.fail("duration_s", settings["duration_s"], f"at least one sample ({1 / fs:g} s) "
+               "is needed")
+    base, seed_fixed = _base(s, doc.get("base"), model)
+    axes = _grid(s, doc.get("grid"), model.specs)
+    draws, dists = _random(s, doc.get("random"), axes, model.specs)
+    scen = D.scenario(s, doc.get("scenario", "onset"), settings["duration_s"], fs)
+    prof = D.profile(s, doc.get("profile"), settings["duration_s"], model.specs)
+    common = {"format": DATASET_FORMAT, "gear_sim_ros": __version__,
+              "parameters": model.parameters, "scenario": scen["kind"],
+              "duration_s": settings["duration_s"], "samples": samples,
+              "sample_rate_hz": fs, "settle_s": settings["settle_s"],
+              "block_size": settings["block_size"], "frame_id": settings["frame_id"],
+              "channels": settings["channels"], "formats": settings["formats"],
+              "compression": settings["compression"]}
+    rows = _expand(s, common, base, seed_fixed, axes, draws, dists, scen, prof, model,
+                   settings["seed"])
+    return DatasetSpec(source, rows, text, {**settings, "scenario": scen,
+                                            "sample_rate_hz": fs})
+
+
+def _settings(s: D.SpecChecker, doc: dict) -> dict:
+    """The top-level settings, each checked by its spec in the parameter table."""
+    out: dict[str, Any] = {}
+    for spec in DATASET:
+        v = doc.get(spec.name, spec.default)
+        out[spec.name] = s.param(spec, v, spec.name)
+    out["channels"] = s.choice_list("channels", doc.get("channels"), CHANNELS,
+                                    VIBRATION_COLUMNS)
+    formats = s.choice_list("formats", doc.get("formats"), FORMATS, ["mcap"])
+    if "mcap" not in formats:
+        s.fail("formats", formats, "mcap is always written (the labelled recording every "
+               "tool reads); add npz and/or parquet to it")
+    out["formats"] = [f for f in FORMATS if f in formats]
+    return out
+
+
+def _model(s: D.SpecChecker, pfile: Any, source: str,
+           base_dir: str | os.PathLike | None) -> _Model:
+    """The shipped parameters file, under the spec's own if it names one."""
+    from ..config import ConfigError, load_config, merge, read_parameters
+    try:
+        values, _ = read_parameters(None)
+        if pfile is not None:
+            if not isinstance(pfile, str):
+                s.fail("parameters_file", pfile, "a file name is needed")
+            ppath = Path(pfile)
+            if not ppath.is_absolute() and base_dir is not None:
+                ppath = Path(base_dir) / ppath
+            user, _ = read_parameters(ppath)
+            values = merge(values, user)
+            cfg = load_config(ppath)
+        else:
+            cfg = load_config()
+    except ConfigError as e:
+        raise DatasetError(f"{source}: parameters_file: {e}") from None
+    specs: dict[str, ParamSpec] = {sp.name: sp for sp in
+                                   condition_specs(cfg.params.geometry.teeth_pinion)}
+    specs["seed"] = SEED
+    return _Model({g: values[g] for g in ("geometry", "model", "sampling")}, values,
+                  cfg.condition.describe(), cfg.params.sample_rate, specs)
+
+
+def _base(s: D.SpecChecker, given: Any, model: _Model) -> tuple[dict, int | None]:
+    """Every case's starting condition (the file's, then ``base:``) and a fixed seed."""
+    # the file's own values (engineering units as written; describe() would give them
+    # back through SI, 1500.0000000000002 rpm), the model's defaults for the others
+    base = {k: model.values.get(k, v) for k, v in model.condition.items()}
+    for k in list(base):
+        base[k] = s.param(model.specs[k], base[k], f"parameters_file {k}")
+    given = s.mapping("base", given)
+    s.unknown("base", given, tuple(model.specs))
+    seed_fixed = None
+    for k, v in given.items():
+        if k == "seed":
+            seed_fixed = s.param(SEED, v, "base.seed")
+        else:
+            base[k] = s.param(model.specs[k], v, f"base.{k}")
+    return base, seed_fixed
+
+
+def _grid(s: D.SpecChecker, grid: Any, specs: dict) -> list[tuple[str, list]]:
+    """The grid's axes: ``(parameter, values)``, each value checked."""
+    grid = s.mapping("grid", grid)
+    s.unknown("grid", grid, tuple(specs))
+    axes = []
+    for k, v in grid.items():
+        if isinstance(v, dict):
+            v = D.linspace(s, f"grid.{k}", v, specs[k])
+        if not isinstance(v, list) or not v:
+            s.fail(f"grid.{k}", v, "a non-empty list of values (or {linspace: [low, high, "
+                   "count]})")
+        vals = [s.param(specs[k], x, f"grid.{k}[{i}]") for i, x in enumerate(v)]
+        if len(set(vals)) != len(vals):
+            s.fail(f"grid.{k}", v, "each value once (a repeated value gives identical cases)")
+        axes.append((k, vals))
+    n = math.prod(len(v) for _, v in axes)
+    if n > D.MAX_CASES:
+        s.fail("grid", f"{n} combinations", f"at most {D.MAX_CASES} cases")
+    return axes
+
+
+def _random(s: D.SpecChecker, rnd: Any, axes: list, specs: dict) -> tuple[int, dict]:
+    """The random design: draws per grid point and each drawn parameter's distribution."""
+    rnd = s.mapping("random", rnd)
+    s.unknown("random", rnd, ("cases", "params"))
+    draws, dists = 1, {}
+    on_grid = {k for k, _ in axes}
+    if rnd:
+        draws = int(s.number(ParamSpec("random.cases", int, "", 1, D.MAX_CASES),
+                             rnd.get("cases", 1), "random.cases"))
+        params = s.mapping("random.params", rnd.get("params"))
+        s.unknown("random.params", params, tuple(specs))
+        for k, v in params.items():
+            if k in on_grid:
+                s.fail(f"random.params.{k}", v, "a parameter is on the grid or drawn, not "
+                       "both")
+            dists[k] = D.distribution(s, f"random.params.{k}", v, specs[k])
+    points = math.prod(len(v) for _, v in axes)
+    if points * draws > D.MAX_CASES:
+        s.fail("random.cases", draws, f"at most {D.MAX_CASES} cases in all (the grid has "
+               f"{points} points)")
+    return draws, dists
+
+
+def _expand(s: D.SpecChecker, common: dict, base: dict, seed_fixed: int | None, axes: list,
+            draws: int, dists: dict, scen: dict, prof: dict | None, model: _Model,
+            master_seed: int) -> list[dict]:
+    """One row per grid point and draw; each random quantity from its own stream."""
+    fs, samples = model.sample_rate, common["samples"]
+    rows: list[dict] = []
+    seen: dict[str, int] = {}
+    for combination in itertools.product(*[[(k, v) for v in vals] for k, vals in axes]):
+        point = dict(combination)
+        point_key = int_hash(canonical(point))
+
+        def rng(name: str, draw: int, point_key: int = point_key) -> np.random.Generator:
+            # one stream per quantity: adding a parameter to the design, or a value to
+            # the grid, leaves the other draws as they were
+            return np.random.default_rng([master_seed, point_key, draw, int_hash(name)])
+        for draw in range(draws):
+            cond = dict(base)
+            cond.update({k: v for k, v in point.items() if k != "seed"})
+            seed = point.get("seed", seed_fixed)
+            for k, dist in dists.items():
+                v = D.draw(dist, rng(k, draw))
+                if k == "seed":
+                    seed = int(v)
+                else:
+                    cond[k] = s.param(model.specs[k], v, f"random.params.{k}")
+            if seed is None:
+                seed = int(rng("seed", draw).integers(0, 2 ** 31))
+            initial, changes = D.schedule(s, scen, cond, rng("onset", draw), fs, samples)
+            if prof:
+                # its own stream: a spec without a profile keeps its rows as they were
+                changes = D.with_profile(prof, changes, rng("profile", draw), fs)
+            row = {**common, "condition": cond, "initial": initial, "seed": seed,
+                   "changes": changes}
+            h = row_hash(row)
+            if h in seen:
+                raise DatasetError(f"{s.source}: cases {seen[h]} and {len(rows)} are "
+                                   f"identical ({describe(cond, seed)}): give each case its "
+                                   "own seed or values")
+            seen[h] = len(rows)
+            rows.append(row)
+    return rows

@@ -1,0 +1,197 @@
+"""Every topic of gear_sim_ros, once: name, message type, QoS, columns and units.
+
+The base layer (no rclpy): the nodes build their publishers and subscriptions
+from it (:mod:`gear_sim_ros.ros.qos` turns a :class:`QoS` into rclpy's), the
+recorder and the dataset writer name their channels and offered QoS from it,
+the ``gearbox/units`` document and the docs' topic table are read from it,
+and ``test/test_topics.py`` fails if a topic's name is written anywhere else
+in the package.
+
+Names are relative (``gearbox/vibration``: ``-r __ns:=/rig1`` moves them)
+except the ROS-wide ones (``/clock``, ``/diagnostics``, ``/parameter_events``);
+:attr:`Topic.absolute` is the name a recording stores for the default
+namespace.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+#: version of the stream's format (columns and topics); 0.1 had no tooth counts in
+#: its condition topic, 0.2 had them but no ``format_version`` (read as 2), 3 had
+#: no ``breakage_shape`` (its breaks are all ``entering``, code 0), 4 had no
+#: non-stationary columns (``speed_ramp_s`` ... ``load_noise_bandwidth_hz``: all 0, none),
+#: 5 had no ``coulomb_mu_mode`` (its coulomb model took the mean EHL mu, code 0, unless
+#: a constant was set: its ``coulomb_mu`` column holds the mu in use either way)
+FORMAT_VERSION = 6
+
+#: how many blocks a producer may run ahead of the slowest acknowledging consumer
+FLOW_WINDOW = 32
+#: depth of the sample streams: far more than FLOW_WINDOW, so neither the writer's
+#: history nor a flow-controlled reader's queue can overflow
+STREAM_DEPTH = 200
+
+
+@dataclass(frozen=True)
+class QoS:
+    """A QoS profile in words (rosbag2's names), without rclpy."""
+
+    depth: int
+    reliability: str = "reliable"        # reliable | best_effort
+    durability: str = "volatile"         # volatile | transient_local
+    history: str = "keep_last"
+
+
+#: the sample streams (vibration, ground truth): RELIABLE + KEEP_LAST. KEEP_LAST alone
+#: does not make them lossless: a subscriber that falls more than ``depth`` messages
+#: behind silently loses the oldest. The package's consumers are lossless by flow
+#: control instead (gear_sim_ros.flow_window): the producer never runs more than FLOW_WINDOW
+#: blocks ahead of the slowest, well inside ``depth``. KEEP_ALL would make ``publish``
+#: block (and then fail) on any slow subscriber; KEEP_LAST cannot.
+STREAM = QoS(STREAM_DEPTH)
+#: the operating condition, latched with its history: several changes can go out in one
+#: burst of blocks, and with depth 1 a reader would only get the last of them (a label
+#: lost); a late subscriber gets the changes so far, in order
+CONDITION = QoS(100, durability="transient_local")
+#: latched one-row tables and documents (end of stream, units): a late subscriber gets
+#: the last
+LATCHED = QoS(1, durability="transient_local")
+#: /clock as rclcpp publishes it
+CLOCK = QoS(1, reliability="best_effort")
+#: acknowledgements of flow-controlled consumers: each carries everything up to its
+#: stamp, so only the newest matters
+FLOW = QoS(5)
+#: indicators, alarms and diagnostics (low rate)
+EVENTS = QoS(100)
+
+POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
+
+#: the accelerometer columns of the vibration stream (m/s^2): x off the line of
+#: action, y along it, z axial, at the pinion's and the gear's bearings
+ACC_COLUMNS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
+ANGLE_COLUMNS = ("pinion_angle", "gear_angle")
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One topic: its name, its message type (``pkg/msg/Type``), its QoS, who publishes
+    it, and, for a table-convention topic, its columns with their units."""
+
+    name: str
+    type_name: str
+    qos: QoS
+    publisher: str
+    text: str
+    units: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def absolute(self) -> str:
+        """The name in the default namespace (what a recording stores)."""
+        return self.name if self.name.startswith("/") else "/" + self.name
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return tuple(self.units)
+
+    @property
+    def ack(self) -> str:
+        """The topic of a flow-controlled consumer's acknowledgements of this stream."""
+        return ack_topic(self.name)
+
+
+def ack_topic(stream_topic: str) -> str:
+    """``<stream topic>/ack``: where consumers of a block stream acknowledge it."""
+    return stream_topic.rstrip("/") + "/ack"
+
+
+def _units(**units: str) -> Mapping[str, str]:
+    return MappingProxyType(dict(units))
+
+
+VIBRATION = Topic(
+    "gearbox/vibration", POINTCLOUD2, STREAM, "simulator",
+    "blocks of samples (the accelerations, float32, and the shaft angles)",
+    _units(**{c: "m/s^2" for c in ACC_COLUMNS}, pinion_angle="rad", gear_angle="rad"))
+GROUND_TRUTH = Topic(
+    "gearbox/ground_truth", POINTCLOUD2, STREAM, "simulator",
+    "the model's own quantities, with the vibration's stamps",
+    _units(pinion_speed="rad/s", gear_speed="rad/s", mesh_force="N",
+           transmission_error="m", mesh_stiffness="N/m", friction_force="N"))
+CONDITION_TOPIC = Topic(
+    "gearbox/condition", POINTCLOUD2, CONDITION, "simulator",
+    "the operating condition (the ground-truth labels), at start and at every change",
+    _units(sample_index="1", sample_rate_hz="Hz",
+           friction_model="code: 0 none, 1 coulomb, 2 ehl", broken_tooth="1",
+           breakage_shape="code: 0 entering, 1 leaving, 2 tip, 3 uniform",
+           severity="1 (fraction the broken tooth loses)", speed_rpm="rpm",
+           load_torque_nm="N m", viscosity_mpas="mPa s", roughness_um="um",
+           coulomb_mu_mode="code: 0 mean_ehl, 1 fixed", coulomb_mu="1",
+           sensor_noise_ms2="m/s^2 RMS", speed_ramp_s="s", speed_fluctuation_rpm="rpm",
+           speed_fluctuation_period_s="s", load_ripple_nm="N m",
+           load_ripple_order="1 (per load-shaft revolution)", load_noise_nm="N m RMS",
+           load_noise_bandwidth_hz="Hz", teeth_pinion="1", teeth_gear="1",
+           ratio="1 (gear speed / pinion speed)", format_version="1"))
+STREAM_END = Topic(
+    "gearbox/stream_end", POINTCLOUD2, LATCHED, "simulator",
+    "the stream's end: blocks published, first and end (exclusive) sample index",
+    _units(blocks="1", first_sample_index="1", end_sample_index="1", sample_rate_hz="Hz"))
+UNITS = Topic(
+    "gearbox/units", "std_msgs/msg/String", LATCHED, "simulator",
+    "JSON: the stream's format version, the package version and every column's unit")
+INDICATORS = Topic(
+    "gearbox/indicators", POINTCLOUD2, EVENTS, "diagnostics",
+    "one row per analysis window: <channel>.<indicator>, with k the mesh harmonic and "
+    "n the sideband order",
+    _units(t_start_s="s", t_end_s="s", shaft_hz="Hz",
+           speed_variation="1 (relative change of the shaft rate)",
+           nonstationary="1 (flag)",
+           **{"<channel>.rms": "m/s^2 RMS", "<channel>.kurtosis": "1",
+              "<channel>.crest_factor": "1", "<channel>.mesh_<k>": "m/s^2 peak",
+              "<channel>.lsb_<k>_<n>": "m/s^2 peak", "<channel>.usb_<k>_<n>": "m/s^2 peak",
+              "<channel>.si_<k>": "m/s^2 peak", "<channel>.ser_<k>": "1",
+              "<channel>.fm0": "1", "<channel>.fm4": "1", "<channel>.m6a": "1",
+              "<channel>.m8a": "1", "<channel>.na4": "1", "<channel>.energy_ratio": "1"}))
+ALARM = Topic(
+    "gearbox/alarm", POINTCLOUD2, EVENTS, "detector",
+    "a live detector's window: its score and its alarm",
+    _units(t_start_s="s", t_end_s="s", score="1", alarm="1 (flag)"))
+DIAGNOSTICS = Topic(
+    "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", EVENTS, "every node",
+    "REP 107 status for people, about 1 Hz")
+CLOCK_TOPIC = Topic(
+    "/clock", "rosgraph_msgs/msg/Clock", CLOCK, "simulator, replay",
+    "simulated time after each burst of blocks (for use_sim_time)")
+PARAMETER_EVENTS = Topic(
+    "/parameter_events", "rcl_interfaces/msg/ParameterEvent", QoS(1000), "every node",
+    "ROS's own: parameter changes (recorded while recording)")
+
+#: every topic, in the order the docs list them
+TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, STREAM_END, UNITS, INDICATORS, ALARM,
+          DIAGNOSTICS, CLOCK_TOPIC, PARAMETER_EVENTS)
+BY_NAME = MappingProxyType({t.name: t for t in TOPICS})
+#: what the simulator node publishes (a dataset case holds these, and a pipeline
+#: recording these and the diagnostics')
+SIMULATOR_TOPICS = (UNITS, CONDITION_TOPIC, VIBRATION, GROUND_TRUTH, STREAM_END, CLOCK_TOPIC)
+#: what the pipeline hands over inside its process, and what the recorder records
+PIPELINE_TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, STREAM_END, UNITS, INDICATORS,
+                   DIAGNOSTICS, CLOCK_TOPIC)
+RECORDED_TOPICS = PIPELINE_TOPICS + (PARAMETER_EVENTS,)
+
+
+def units_document(version: str) -> dict:
+    """What ``gearbox/units`` carries: the format version, the package version, and the
+    unit of every column of every table topic."""
+    return {"format_version": FORMAT_VERSION, "gear_sim_ros": version,
+            "units": {t.name: dict(t.units) for t in TOPICS if t.units}}
+
+
+def find(available: object, topic: Topic) -> str | None:
+    """The name under which ``topic`` appears among ``available`` names (a recording's
+    topics, perhaps in a namespace: ``/rig1/gearbox/vibration``), or None."""
+    names = list(available)  # type: ignore[call-overload]
+    for name in names:
+        if name == topic.absolute or name.rstrip("/").endswith("/" + topic.name.lstrip("/")):
+            return str(name)
+    return None
