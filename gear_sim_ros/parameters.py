@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .errors import ParameterError
+from .topics import RECORDED_TOPICS
 
 RPM = 2.0 * math.pi / 60.0          # rad/s per rpm
 
@@ -363,10 +364,7 @@ RECORDER = (
     ParamSpec("output", str, "MCAP file to write (empty: gear_sim_<date>_<time>.mcap here)",
               read_only=True, default=""),
     ParamSpec("topics", list, "topics to record", read_only=True,
-              default=["gearbox/vibration", "gearbox/ground_truth", "gearbox/condition",
-                       "gearbox/stream_end", "gearbox/units", "gearbox/indicators",
-                       "/diagnostics", "/clock",
-                       "/parameter_events"]),
+              default=[t.name for t in RECORDED_TOPICS]),
     ParamSpec("overwrite", bool, "replace an existing file", read_only=True, default=False),
     ParamSpec("split_size_mb", float, "start a new file after this many MB (0: never)",
               0.0, 1e6, read_only=True, default=0.0, unit="MB"),

@@ -32,7 +32,7 @@ from gear_sim_ros.physics.load import LoadNoise, butterworth_unit, impulse_energ
 from gear_sim_ros.physics.model import Condition
 from gear_sim_ros.physics.simulator import (
     ACC_COLUMNS,
-    TRUTH_COLUMNS,
+    BLOCK_TRUTH_COLUMNS,
     GearboxSimulator,
     SimBlock,
 )
@@ -213,7 +213,7 @@ def _run(cfg, sizes, sensor_noise=0.0, seed=5):
 def test_no_step_in_state_or_stream_where_a_segment_begins(cfg):
     b = _run(cfg, [4096])
     cols = np.concatenate([b.acc, b.truth], axis=1)
-    names = ACC_COLUMNS + TRUTH_COLUMNS
+    names = ACC_COLUMNS + BLOCK_TRUTH_COLUMNS
     d = np.abs(np.diff(cols, axis=0))
     for c, name in enumerate(names):
         if name.endswith("_angle"):      # wrapped: the step across 2 pi is not one

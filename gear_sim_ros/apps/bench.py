@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from .. import topics as T
 from ..analysis.spectrum import line_amplitudes, synchronous_length
 from ..config import load_config
 from ..physics import kernel as K
@@ -321,10 +322,10 @@ def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
         print(r.stderr)
         raise RuntimeError("the pipeline failed")
     expected = int(round(seconds * fs / block))
-    n = topics(path)["/gearbox/vibration"].count
+    n = topics(path)[T.VIBRATION.absolute].count
     gd = GapDetector(fs)
     offsets = []
-    for _t, _ty, log, _pub, msg in iter_messages(path, ["/gearbox/vibration"]):
+    for _t, _ty, log, _pub, msg in iter_messages(path, [T.VIBRATION.absolute]):
         gd.check(stamp_to_ns(msg.header.stamp), msg.width)
         offsets.append(log - stamp_to_ns(msg.header.stamp))
     k = min(100, len(offsets) // 4)
@@ -439,7 +440,7 @@ def run_overload_benchmark(seconds: float = 30.0):
             s = _parse_summary(r.stderr)
             gd = GapDetector(fs)
             n = 0
-            for _t, _ty, _l, _p, msg in iter_messages(out, ["/gearbox/vibration"]):
+            for _t, _ty, _l, _p, msg in iter_messages(out, [T.VIBRATION.absolute]):
                 gd.check(stamp_to_ns(msg.header.stamp), msg.width)
                 n += 1
             published = s.get("blocks", -1)

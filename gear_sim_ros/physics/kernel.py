@@ -61,7 +61,7 @@ DOF = ("motor", "pinion", "gear", "load", "x_p", "x_g", "y_p", "y_g", "z_p", "z_
 # [kg m^2] (the drive's acceleration feed-forward). P_RIPPLE, P_ORDER: amplitude [N m]
 # and order (per load-shaft revolution) of the load ripple.
 
-#: what the kernel writes per sample (the simulator's TRUTH_COLUMNS)
+#: what the kernel writes per sample (the simulator's BLOCK_TRUTH_COLUMNS)
 KERNEL_TRUTH = ("pinion_angle", "gear_angle", "pinion_speed", "gear_speed",
                 "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
 #: the kernel's clock array: nominal pinion and gear angles (wrapped fractions of a

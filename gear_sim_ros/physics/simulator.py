@@ -86,8 +86,8 @@ KNOTS_PER_FLUCTUATION = 64
 SPEED_LOW_RPM = float(spec_by_field(CONDITION, "speed").low or 0.0)
 
 #: ground truth columns of a block (SI: rad, rad/s, N, m, N/m)
-TRUTH_COLUMNS = ("pinion_angle", "gear_angle", "pinion_speed", "gear_speed",
-                 "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
+BLOCK_TRUTH_COLUMNS = ("pinion_angle", "gear_angle", "pinion_speed", "gear_speed",
+                       "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
 ACC_COLUMNS = K.ACC_COLUMNS       # the table convention's names (gear_sim_ros.table)
 
 
@@ -100,7 +100,7 @@ class SimBlock:
     in m/s^2 in :data:`ACC_COLUMNS` order as a DAQ gives them (anti-alias
     filtered, so behind the truth by ``GearboxSimulator.sensor_delay``), with
     sensor noise if configured;
-    ``truth`` (n, 8) ground truth in :data:`TRUTH_COLUMNS` order, noise-free.
+    ``truth`` (n, 8) ground truth in :data:`BLOCK_TRUTH_COLUMNS` order, noise-free.
     """
 
     start_index: int
@@ -124,10 +124,10 @@ class SimBlock:
     def column(self, name: str) -> np.ndarray:
         if name in ACC_COLUMNS:
             return self.acc[:, ACC_COLUMNS.index(name)]
-        if name in TRUTH_COLUMNS:
-            return self.truth[:, TRUTH_COLUMNS.index(name)]
+        if name in BLOCK_TRUTH_COLUMNS:
+            return self.truth[:, BLOCK_TRUTH_COLUMNS.index(name)]
         raise KeyError(f"no column {name!r}; columns are "
-                       + ", ".join(ACC_COLUMNS + TRUTH_COLUMNS))
+                       + ", ".join(ACC_COLUMNS + BLOCK_TRUTH_COLUMNS))
 
     @staticmethod
     def concatenate(blocks: Iterable["SimBlock"]) -> "SimBlock":

@@ -22,15 +22,14 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import PointCloud2
 
+from .. import topics as T
 from ..parameters import DETECTOR
 from ..table import read_columns, stamp_to_ns
 from .flow import FlowConsumer
 from .messages import table_msg
 from .params import declare
-from .qos import EVENTS_QOS, STREAM_QOS
+from .qos import qos_of
 from .runner import announce, node_main
-
-ALARM_TOPIC = "gearbox/alarm"
 
 
 class DetectorNode(Node):
@@ -42,16 +41,17 @@ class DetectorNode(Node):
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         self.window_s, self.hop_s = float(g("window_s")), float(g("hop_s"))
         self.channel = str(g("channel"))
-        self.pub = self.create_publisher(PointCloud2, ALARM_TOPIC, EVENTS_QOS)
-        self.create_subscription(PointCloud2, "gearbox/vibration", self._on_block, STREAM_QOS)
-        self.flow = FlowConsumer(self, "gearbox/vibration")
+        self.pub = self.create_publisher(PointCloud2, T.ALARM.name, qos_of(T.ALARM))
+        self.create_subscription(PointCloud2, T.VIBRATION.name, self._on_block,
+                                 qos_of(T.VIBRATION))
+        self.flow = FlowConsumer(self, T.VIBRATION.name)
         self._buf: dict[str, list] = {}
         self._first = None          # stamp [ns] of the first buffered sample
         self._fs = None
         self._next = None           # sample index (from the stream's start) of the next window
         self._base = 0              # sample index of the first buffered sample
         announce(self, f"detector on {self.channel}: windows of {self.window_s:g} s every "
-                 f"{self.hop_s:g} s -> {ALARM_TOPIC}")
+                 f"{self.hop_s:g} s -> {T.ALARM.name}")
 
     def detect(self, window: dict, fs: float, start: int) -> tuple[float, bool]:
         raise NotImplementedError

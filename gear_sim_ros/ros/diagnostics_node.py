@@ -28,6 +28,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import PointCloud2
 
+from .. import topics as T
 from ..analysis.indicators import GearSpec, IndicatorEngine, minimum_window
 from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor
 from ..analysis.spectrum import WINDOWS
@@ -39,7 +40,7 @@ from .bus import TeePublisher
 from .flow import FlowConsumer
 from .messages import diagnostic_array, status, table_msg
 from .params import declare
-from .qos import CONDITION_QOS, EVENTS_QOS, STREAM_QOS
+from .qos import qos_of
 from .runner import announce, node_main
 
 #: parameters checked together, at start-up and at every live change
@@ -78,19 +79,22 @@ class DiagnosticsNode(Node):
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
-        vib, cond = (self.resolve_topic_name(t) for t in ("gearbox/vibration",
-                                                          "gearbox/condition"))
+        vib, cond = (self.resolve_topic_name(t.name) for t in (T.VIBRATION,
+                                                               T.CONDITION_TOPIC))
         self.flow = None
         if bus is not None and bus.serves(self, vib):
             bus.subscribe(vib, lambda m, _pub, _data: self._on_block(m))
             bus.subscribe(cond, lambda m, _pub, _data: self._on_condition(m))
         else:
-            self.create_subscription(PointCloud2, vib, self._on_block, STREAM_QOS)
-            self.create_subscription(PointCloud2, cond, self._on_condition, CONDITION_QOS)
+            self.create_subscription(PointCloud2, vib, self._on_block, qos_of(T.VIBRATION))
+            self.create_subscription(PointCloud2, cond, self._on_condition,
+                                     qos_of(T.CONDITION_TOPIC))
             # the simulator (or a replay) waits for this node instead of overrunning it
             self.flow = FlowConsumer(self, vib)
-        self.pub_diag = TeePublisher(self, DiagnosticArray, "/diagnostics", EVENTS_QOS, bus)
-        self.pub_ind = TeePublisher(self, PointCloud2, "gearbox/indicators", EVENTS_QOS, bus)
+        self.pub_diag = TeePublisher(self, DiagnosticArray, T.DIAGNOSTICS.name,
+                                     qos_of(T.DIAGNOSTICS), bus)
+        self.pub_ind = TeePublisher(self, PointCloud2, T.INDICATORS.name, qos_of(T.INDICATORS),
+                                    bus)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.last_data = None
         self.gap_count = 0

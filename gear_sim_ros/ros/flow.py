@@ -29,12 +29,9 @@ from sensor_msgs.msg import PointCloud2
 
 from ..flow_window import FlowWindow
 from ..table import read_columns, stamp_to_ns
+from ..topics import ack_topic
 from .messages import table_msg
 from .qos import FLOW_QOS, FLOW_WINDOW
-
-
-def ack_topic(stream_topic: str) -> str:
-    return stream_topic.rstrip("/") + "/ack"
 
 
 def _fqn(namespace: str, name: str) -> str:

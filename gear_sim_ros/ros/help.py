@@ -7,6 +7,7 @@ file; importing it loads neither rclpy nor numba, so ``gear-sim simulator
 
 from __future__ import annotations
 
+from .. import topics as T
 from ..cli_parser import OneLineParser
 
 #: wall seconds the replay waits at most for its consumers before it starts anyway
@@ -23,7 +24,7 @@ NODE_COMMANDS = {
     "recorder": ("the recorder node: the pipeline's topics into an MCAP file",
                  "gear_sim_ros.ros.recorder_node"),
     "detector": ("the example live detector: RMS of one channel against a threshold, on "
-                 "gearbox/alarm (a template for your own; see gear-sim score --live)",
+                 f"{T.ALARM.name} (a template for your own; see gear-sim score --live)",
                  "gear_sim_ros.ros.detector"),
     "replay": ("replay an MCAP recording with its original timing (gear-sim replay FILE "
                "[--rate R] [--start S] [--loop] [--topics T ...])",

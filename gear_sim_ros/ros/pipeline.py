@@ -14,13 +14,12 @@ from __future__ import annotations
 
 import sys
 
+from .. import topics as T
 from .bus import LocalBus
 from .runner import node_main
 
 #: what the nodes of the pipeline publish, handed over in the process
-LOCAL_TOPICS = ("gearbox/vibration", "gearbox/ground_truth", "gearbox/condition",
-                "gearbox/stream_end", "gearbox/units", "gearbox/indicators", "/diagnostics",
-                "/clock")
+LOCAL_TOPICS = tuple(t.name for t in T.PIPELINE_TOPICS)
 
 
 def node_factories(record: bool = True, bus: LocalBus | None = None):

@@ -12,18 +12,17 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import replace
 from datetime import datetime
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterEvent
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
-from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import String
 
+from .. import topics as T
 from ..analysis.gaps import StreamAccount
 from ..errors import GearSimError, ParameterError
 from ..parameters import RECORDER
@@ -33,26 +32,21 @@ from .bus import TeePublisher
 from .flow import FlowConsumer
 from .messages import cdr_stamp_and_width, diagnostic_array, message_class, status
 from .params import declare
-from .qos import CLOCK_QOS, CONDITION_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
+from .qos import profile, qos_of
 from .runner import announce, node_main
 
-#: message class and subscription QoS of the topics the recorder knows
-KNOWN = {
-    "gearbox/vibration": (PointCloud2, STREAM_QOS),
-    "gearbox/ground_truth": (PointCloud2, STREAM_QOS),
-    "gearbox/condition": (PointCloud2, CONDITION_QOS),
-    "gearbox/stream_end": (PointCloud2, LATCHED_QOS),
-    "gearbox/units": (String, LATCHED_QOS),
-    "gearbox/indicators": (PointCloud2, EVENTS_QOS),
-    "/diagnostics": (DiagnosticArray, EVENTS_QOS),
-    "/clock": (ClockMsg, QoSProfile(depth=100, reliability=CLOCK_QOS.reliability)),
-    "/parameter_events": (ParameterEvent, QoSProfile(depth=1000)),
-}
-TYPE_NAMES = {PointCloud2: "sensor_msgs/msg/PointCloud2",
-              DiagnosticArray: "diagnostic_msgs/msg/DiagnosticArray",
-              ClockMsg: "rosgraph_msgs/msg/Clock",
-              ParameterEvent: "rcl_interfaces/msg/ParameterEvent",
-              String: "std_msgs/msg/String"}
+#: the recorder's subscriptions keep at least this many messages of a topic (a burst
+#: of /clock or /parameter_events must not overwrite what it has not written yet)
+RECORD_DEPTH = 100
+
+
+def _known(topic: str) -> tuple[type, QoSProfile, str] | None:
+    """Message class, subscription QoS and type name of a registry topic (None: not one)."""
+    t = T.BY_NAME.get(topic)
+    if t is None:
+        return None
+    return (message_class(t.type_name),
+            profile(replace(t.qos, depth=max(t.qos.depth, RECORD_DEPTH))), t.type_name)
 #: exit code of a recorder (or pipeline) whose recording is incomplete
 INCOMPLETE = 3
 
@@ -102,13 +96,14 @@ class RecorderNode(Node):
             self.subs = {}
             self._pending = []
             self.account = StreamAccount()
-            self._vib = self.resolve_topic_name("gearbox/vibration")
-            self._cond = self.resolve_topic_name("gearbox/condition")
-            self._end = self.resolve_topic_name("gearbox/stream_end")
+            self._vib = self.resolve_topic_name(T.VIBRATION.name)
+            self._cond = self.resolve_topic_name(T.CONDITION_TOPIC.name)
+            self._end = self.resolve_topic_name(T.STREAM_END.name)
             self.failed = None
             self._closed = False
             self.flow = None
-            self.pub_diag = TeePublisher(self, DiagnosticArray, "/diagnostics", EVENTS_QOS, bus)
+            self.pub_diag = TeePublisher(self, DiagnosticArray, T.DIAGNOSTICS.name,
+                                         qos_of(T.DIAGNOSTICS), bus)
             for topic in g("topics"):
                 self._subscribe(topic)
             if self._vib in self.subs and self.subs[self._vib] == "dds":
@@ -141,7 +136,7 @@ class RecorderNode(Node):
                                self._on_local(t, msg, pub, data))
             self.subs[resolved] = "local"
             return
-        known = KNOWN.get(topic)
+        known = _known(topic)
         if known is None:
             # an unknown topic: find its type in the graph (retried every second)
             types = dict(self.get_topic_names_and_types()).get(resolved)
@@ -149,10 +144,10 @@ class RecorderNode(Node):
                 if topic not in self._pending:
                     self._pending.append(topic)
                 return
-            cls, qos = message_class(types[0]), QoSProfile(depth=100)
+            cls, qos, type_name = message_class(types[0]), QoSProfile(depth=RECORD_DEPTH), \
+                types[0]
         else:
-            cls, qos = known
-        type_name = TYPE_NAMES.get(cls) or _type_name(cls)
+            cls, qos, type_name = known
         self.create_subscription(
             cls, resolved,
             lambda data, info, t=resolved, n=type_name, q=qos: self._on_msg(t, n, data, info, q),
@@ -169,8 +164,7 @@ class RecorderNode(Node):
         if self._closed:
             return
         if topic not in self.writer.channels:
-            self.writer.add_channel(topic, TYPE_NAMES.get(type(msg)) or _type_name(type(msg)),
-                                    offered_qos([pub.qos_profile]))
+            self.writer.add_channel(topic, _type_name(type(msg)), offered_qos([pub.qos_profile]))
         now = time.time_ns()
         self._account(topic, msg)
         self._write(topic, data, now, now)

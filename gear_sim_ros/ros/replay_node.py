@@ -29,6 +29,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from .. import topics as T
 from ..recording.errors import RecordingError
 from ..recording.reader import topics as recording_topics
 from .flow import FlowProducer
@@ -109,8 +110,7 @@ class ReplayNode(Node):
         self._iter = None
         # consumers that acknowledge the vibration blocks (our diagnostics and
         # recorder, a user's detector) hold the replay back instead of losing data
-        vib = [t for t in self.topic_names if t.rstrip("/").endswith("gearbox/vibration")]
-        self.vib_topic = vib[0] if vib else None
+        self.vib_topic = T.find(self.topic_names, T.VIBRATION)
         self.flow = FlowProducer(self, self.vib_topic) if self.vib_topic else None
         self._held_since = None
         self.held_s = 0.0
@@ -147,7 +147,8 @@ class ReplayNode(Node):
         self._t0 = t0 + int(self.start_s * 1e9)
         # the condition in force at the start: the last one recorded before it
         # (it is latched; skipping it would leave a consumer without its labels)
-        cond = [t for t in self.topic_names if t.rstrip("/").endswith("gearbox/condition")]
+        found = T.find(self.topic_names, T.CONDITION_TOPIC)
+        cond = [found] if found else []
         preamble = []
         if self.start_s > 0 and cond:
             for item in make_reader(self._file).iter_messages(

@@ -25,12 +25,12 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import PointCloud2
 
+from .. import topics as T
 from ..analysis.scoring import window_labels
 from ..apps.score import CaseScore, Protocol, ScoreError, _report, _write, case_onset, splits
 from ..table import read_columns
-from .detector import ALARM_TOPIC
 from .flow import ack_topic
-from .qos import EVENTS_QOS, FLOW_QOS
+from .qos import FLOW_QOS, qos_of
 
 #: wall seconds a detector process may take to come up and say hello
 START_TIMEOUT_S = 60.0
@@ -41,8 +41,9 @@ class _Collector(Node):
         super().__init__("gear_score_collector")
         self.rows: list[dict] = []
         self.hello = False
-        self.create_subscription(PointCloud2, "/" + ALARM_TOPIC, self._on_alarm, EVENTS_QOS)
-        self.create_subscription(PointCloud2, ack_topic("/gearbox/vibration"), self._on_ack,
+        self.create_subscription(PointCloud2, T.ALARM.absolute, self._on_alarm,
+                                 qos_of(T.ALARM))
+        self.create_subscription(PointCloud2, ack_topic(T.VIBRATION.absolute), self._on_ack,
                                  FLOW_QOS)
 
     def _on_alarm(self, msg: Any) -> None:
@@ -158,7 +159,7 @@ def run_live(dataset_dir: str | os.PathLike, command: str, out_dir: str,
                                 "alarms": [bool(g.get("alarm", 0.0)) for g in got]}}
             if not got:
                 result = {command: {"error": f"{r['case_id']}: the detector published no "
-                                             f"row on {ALARM_TOPIC}"}}
+                                             f"row on {T.ALARM.name}"}}
             cases.append(CaseScore(r, split[r["case_id"]], onset, starts, ends,
                                    window_labels(starts, ends, onset), result))
             say(f"[{i + 1}/{len(rows)}] {r['case_id']}: {len(got)} windows")

@@ -35,6 +35,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
 
 from .. import __version__
+from .. import topics as T
 from ..config import NODE, Scenario, parse_parameters, read_parameters
 from ..errors import GearSimError
 from ..parameters import (
@@ -45,7 +46,7 @@ from ..parameters import (
     condition_specs,
     fixed_specs,
 )
-from ..physics.simulator import ACC_COLUMNS, TRUTH_COLUMNS, GearboxSimulator
+from ..physics.simulator import GearboxSimulator
 from ..physics.stream import VibrationStream
 from ..table import stamp_ns
 from .bus import TeePublisher
@@ -60,14 +61,13 @@ from .messages import (
     units_msg,
 )
 from .params import declare, declare_model
-from .qos import CLOCK_QOS, CONDITION_QOS, EVENTS_QOS, LATCHED_QOS, STREAM_QOS
+from .qos import qos_of
 from .runner import announce, node_main
 
-#: the ground-truth topic's columns: the simulator's truth but the angles (those
-#: travel with the vibration)
-TRUTH = tuple(c for c in TRUTH_COLUMNS if not c.endswith("_angle"))
-VIBRATION = FloatTable((*ACC_COLUMNS, "pinion_angle", "gear_angle"))
-TRUTH_TABLE = FloatTable(TRUTH)
+#: the tables of the two sample streams (the registry's columns; the angles travel with
+#: the vibration)
+VIBRATION = FloatTable(T.VIBRATION.columns)
+TRUTH_TABLE = FloatTable(T.GROUND_TRUTH.columns)
 #: shortest timer period at real time (a 512-sample block lasts 10 ms, so the
 #: default stream goes out in bursts of 5 blocks, as DAQ drivers deliver theirs)
 TICK_MIN_S = 0.05
@@ -124,18 +124,19 @@ class SimulatorNode(Node):
         self._end_index = (self.sim.sample_index + int(round(self.duration_s * self.fs))
                            if self.duration_s else None)
 
-        pub = lambda cls, topic, qos: TeePublisher(self, cls, topic, qos, bus)  # noqa: E731
-        self.pub_vib = pub(PointCloud2, "gearbox/vibration", STREAM_QOS)
-        self.pub_truth = pub(PointCloud2, "gearbox/ground_truth", STREAM_QOS)
-        self.pub_cond = pub(PointCloud2, "gearbox/condition", CONDITION_QOS)
-        self.pub_end = pub(PointCloud2, "gearbox/stream_end", LATCHED_QOS)
+        def pub(cls: type, topic: T.Topic) -> TeePublisher:
+            return TeePublisher(self, cls, topic.name, qos_of(topic), bus)
+        self.pub_vib = pub(PointCloud2, T.VIBRATION)
+        self.pub_truth = pub(PointCloud2, T.GROUND_TRUTH)
+        self.pub_cond = pub(PointCloud2, T.CONDITION_TOPIC)
+        self.pub_end = pub(PointCloud2, T.STREAM_END)
         # the units of every column, once and latched: a recording names its own units
-        self.pub_units = pub(String, "gearbox/units", LATCHED_QOS)
+        self.pub_units = pub(String, T.UNITS)
         self.pub_units.publish(units_msg(__version__))
-        self.pub_clock = pub(ClockMsg, "/clock", CLOCK_QOS)
-        self.pub_diag = pub(DiagnosticArray, "/diagnostics", EVENTS_QOS)
+        self.pub_clock = pub(ClockMsg, T.CLOCK_TOPIC)
+        self.pub_diag = pub(DiagnosticArray, T.DIAGNOSTICS)
         # consumers in other processes that acknowledge blocks hold the stream back
-        self.flow = FlowProducer(self, "gearbox/vibration")
+        self.flow = FlowProducer(self, T.VIBRATION.name)
         self._proposed = None
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
@@ -356,14 +357,13 @@ class SimulatorNode(Node):
                                      teeth=(geo.teeth_pinion, geo.teeth_gear))
             self.pub_cond.publish(table_msg(cols, stamp_ns(index, self.fs), self.frame_id))
         vib = VIBRATION.empty(b.n)
-        vib[:, :6] = b.acc
-        vib[:, 6] = b.column("pinion_angle")
-        vib[:, 7] = b.column("gear_angle")
+        for k, name in enumerate(T.VIBRATION.columns):
+            vib[:, k] = b.column(name)
         self.pub_vib.publish(VIBRATION.message(vib, t_ns, self.frame_id))
         self.flow.sent(t_ns)
         if self.publish_truth:
             truth = TRUTH_TABLE.empty(b.n)
-            for k, name in enumerate(TRUTH):
+            for k, name in enumerate(T.GROUND_TRUTH.columns):
                 truth[:, k] = b.column(name)
             self.pub_truth.publish(TRUTH_TABLE.message(truth, t_ns, self.frame_id))
         self.blocks += 1
