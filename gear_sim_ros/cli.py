@@ -240,7 +240,7 @@ def _run_study(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     say = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
     if args.sweeps:
-        from .apps.sweeps import print_summary, run_sweeps
+        from .apps.reports.sweeps import print_summary, run_sweeps
         with _output_folder(out), _option_names(channel="--channel", settle_s="--settle",
                                                 workers="--workers"):
             summary = run_sweeps(out, cfg, quick=args.quick, workers=args.workers,
@@ -255,7 +255,7 @@ def _run_study(args: argparse.Namespace) -> int:
                 "cells of the claim map say so")
             return 3
         return 0
-    from .apps.study import run_study
+    from .apps.reports.study import run_study
     with _output_folder(out), _option_names(channel="--channel", settle_s="--settle"):
         summary = run_study(out, cfg, channel=args.channel,
                             settle_s=0.5 if args.settle is None else args.settle,
@@ -275,7 +275,8 @@ def _run_study(args: argparse.Namespace) -> int:
 
 
 def _run_score(args: argparse.Namespace) -> int:
-    from .apps.score import BASELINES, Protocol, run_scoring
+    from .apps.reports.score import run_scoring
+    from .apps.score import BASELINES, Protocol
     from .errors import check_range
     if args.rate is not None and not args.live:
         raise ParameterError("--rate", args.rate, "only with --live (the replay rate of a "
@@ -304,7 +305,7 @@ def _run_score(args: argparse.Namespace) -> int:
         else:
             report = run_scoring(args.dataset, args.detector or list(BASELINES), args.out,
                                  proto, workers=args.workers, scheduler=args.scheduler, say=say)
-    from .apps.score import markdown
+    from .apps.reports.score import markdown
     print(markdown(report))
     for e in report["errors"]:
         print(f"gear-sim: {e}", file=sys.stderr)
@@ -368,7 +369,8 @@ def _run_bench(args: argparse.Namespace) -> int:
     if args.what in ("overload", "all"):
         bench.run_overload_benchmark(seconds=10.0 if args.quick else 30.0)
     if args.what in ("dataset", "all"):
-        bench.run_dataset_benchmark(quick=args.quick)
+        from .apps.bench_dataset import run_dataset_benchmark
+        run_dataset_benchmark(quick=args.quick)
     return 0
 
 

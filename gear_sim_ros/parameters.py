@@ -410,5 +410,10 @@ DATASET = (
     spec_named(STREAM, "settle_s"),
     spec_named(STREAM, "block_size"),
     spec_named(STREAM, "frame_id"),
-    spec_named(RECORDER, "compression"),
+    # lz4, not the recorder's zstd: measured by gear-sim bench dataset (2026-12-17, 2-core
+    # VM), a case's writing beyond its integration costs 17.8 ms per simulated second
+    # with lz4 against 40.4 with zstd (the mcap library's level 3) and 22.3 uncompressed,
+    # for files 20 % larger than zstd's and 7 % smaller than uncompressed
+    ParamSpec("compression", str, "chunk compression of the case files",
+              choices=COMPRESSIONS, default="lz4"),
 )

@@ -129,3 +129,33 @@ def test_the_rule_catches_an_upward_import(tmp_path):
     (fake / "runner.py").write_text("def f():\n    from ..cli import node_help\n")
     ours, _ = imports(fake / "runner.py", pkg=tmp_path / "gear_sim_ros")
     assert "cli" in ours and layer_of("cli") > layer_of("ros.runner")
+
+
+# --- size: a function reads on one screen, a module is one concept ----------------------------
+#: the compiled (numba) kernel: one loop the compiler must see whole
+KERNELS = {"physics.kernel"}
+MAX_FUNCTION_LINES = 80
+MAX_MODULE_LINES = 600
+
+
+def long_functions(path: Path, limit: int = MAX_FUNCTION_LINES) -> list[tuple[str, int]]:
+    return [(n.name, n.end_lineno - n.lineno + 1) for n in ast.walk(ast.parse(path.read_text()))
+            if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and n.end_lineno - n.lineno + 1 > limit]
+
+
+@pytest.mark.parametrize("mod", sorted(m for m in MODULES if m not in KERNELS))
+def test_no_function_is_longer_than_80_lines(mod):
+    assert not long_functions(MODULES[mod]), long_functions(MODULES[mod])
+
+
+@pytest.mark.parametrize("mod", sorted(m for m in MODULES if m not in KERNELS))
+def test_no_module_is_longer_than_600_lines(mod):
+    n = len(MODULES[mod].read_text().splitlines())
+    assert n <= MAX_MODULE_LINES, f"gear_sim_ros.{mod}: {n} lines"
+
+
+def test_the_size_rules_see_a_long_function(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("def f():\n" + "    x = 1\n" * 85)
+    assert long_functions(f) == [("f", 86)]

@@ -11,6 +11,8 @@ import pytest
 from gear_sim_ros import dataset as D
 from gear_sim_ros.analysis.scoring import auc_standard_error
 from gear_sim_ros.apps import score as S
+from gear_sim_ros.apps import score_report as SR
+from gear_sim_ros.apps.reports import score as R
 
 #: 10 cases of 3 s: healthy and 100 % broken, onset drawn in 1-2 s
 SPEC = {"seed": 3, "duration_s": 3.0, "settle_s": 0.2,
@@ -112,7 +114,7 @@ def report(dataset, tmp_path_factory):
     dets = [f"{__name__}:Oracle", f"{__name__}:random_score", f"{__name__}:always_on", "fm4",
             "rms"]
     out = tmp_path_factory.mktemp("report")
-    r = S.run_scoring(dataset, dets, str(out), PROTO, workers=0)
+    r = R.run_scoring(dataset, dets, str(out), PROTO, workers=0)
     return r, out
 
 
@@ -128,9 +130,9 @@ def test_the_report_files_and_the_protocol_at_the_top(report):
     assert 0 < len(ev) < 10          # the calibration split is held out
     # the drawn noise is split in quantile bins (each case its own value), said with its edges
     edges = r["auc_by_bin_edges"]["sensor_noise_ms2"]
-    assert len(edges) == S.BINS + 1 and "AUC by sensor_noise_ms2 (quantile bins" in md
+    assert len(edges) == SR.BINS + 1 and "AUC by sensor_noise_ms2 (quantile bins" in md
     groups = r["detectors"]["rms"]["auc_by"]["sensor_noise_ms2"]
-    assert 1 < len(groups) <= S.BINS and all(g.startswith("[") for g in groups)
+    assert 1 < len(groups) <= SR.BINS and all(g.startswith("[") for g in groups)
 
 
 def test_the_oracle_scores_auc_1_and_the_minimum_delay(report):
@@ -171,10 +173,10 @@ def test_baselines_are_calibrated_on_healthy_windows_only(report):
 
 def test_bad_detectors_are_one_line_naming_the_case(dataset, tmp_path):
     with pytest.raises(S.ScoreError, match="cannot import"):
-        S.run_scoring(dataset, ["no_such_module:f"], str(tmp_path / "o"), PROTO, workers=0)
+        R.run_scoring(dataset, ["no_such_module:f"], str(tmp_path / "o"), PROTO, workers=0)
     with pytest.raises(S.ScoreError, match="module:function"):
-        S.run_scoring(dataset, ["justaname"], str(tmp_path / "o"), PROTO, workers=0)
-    r = S.run_scoring(dataset, [f"{__name__}:wrong_shape", f"{__name__}:RaisesOnOne", "rms"],
+        R.run_scoring(dataset, ["justaname"], str(tmp_path / "o"), PROTO, workers=0)
+    r = R.run_scoring(dataset, [f"{__name__}:wrong_shape", f"{__name__}:RaisesOnOne", "rms"],
                       str(tmp_path / "o2"), PROTO, workers=0)
     assert any("wrong_shape returned list" in e for e in r["errors"])
     raised = [e for e in r["errors"] if "RaisesOnOne raised RuntimeError: boom" in e]
@@ -185,7 +187,7 @@ def test_bad_detectors_are_one_line_naming_the_case(dataset, tmp_path):
 def test_a_detector_is_given_what_a_monitoring_system_knows_and_not_the_answer(dataset,
                                                                               tmp_path):
     InfoSpy.seen.clear()
-    S.run_scoring(dataset, [f"{__name__}:InfoSpy"], str(tmp_path / "o"), PROTO, workers=0)
+    R.run_scoring(dataset, [f"{__name__}:InfoSpy"], str(tmp_path / "o"), PROTO, workers=0)
     rows = D.load(dataset).rows()
     assert len(InfoSpy.seen) == len(rows)
     for info in InfoSpy.seen:
@@ -201,10 +203,10 @@ def test_a_detector_is_given_what_a_monitoring_system_knows_and_not_the_answer(d
 
 def test_the_auc_of_a_continuous_parameter_is_split_in_quantile_bins():
     vals = [900.0, 1100.0, 1300.0, 1500.0, 1700.0, 1900.0, 2100.0, 2300.0]
-    edges = S.bin_edges(vals)
+    edges = SR.bin_edges(vals)
     assert edges == pytest.approx(list(np.quantile(vals, [0, 0.25, 0.5, 0.75, 1])))
-    groups = [S.group_of(v, edges) for v in vals]
+    groups = [SR.group_of(v, edges) for v in vals]
     assert len(set(groups)) == 4 and groups.count(groups[0]) == 2
     assert groups[-1].endswith("]") and groups[0].endswith(")")
-    assert S.bin_edges([1.0, 2.0, 1.0, 2.0]) is None          # few values: by value
-    assert S.group_of(2.0, None) == "2.0"
+    assert SR.bin_edges([1.0, 2.0, 1.0, 2.0]) is None          # few values: by value
+    assert SR.group_of(2.0, None) == "2.0"

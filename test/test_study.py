@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from gear_sim_ros.apps.study import run_study
+from gear_sim_ros.apps.reports.study import run_study
 
 
 @pytest.fixture(scope="module")

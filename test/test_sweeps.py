@@ -9,7 +9,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from gear_sim_ros.apps import claims as C
 from gear_sim_ros.apps import sweeps as S
+from gear_sim_ros.apps.reports import sweeps as R
 from gear_sim_ros.parameters import BREAKAGE_SHAPES, FRICTION_MODELS
 
 
@@ -26,28 +28,28 @@ def series(fn, models=FRICTION_MODELS, severities=(0.0, 0.5, 1.0)):
 
 def test_only_with_fault_holds_and_fails_as_defined():
     ok = series(lambda m, s: lines_of(side=(1e-9, 1e-9, 1e-9) if s == 0 else (s * 1e-2,) * 3))
-    r = S.sidebands_only_with_fault(ok)
+    r = C.sidebands_only_with_fault(ok)
     assert r.holds and r.measure == pytest.approx(0.5e-2 / 1.0)      # 1st harmonic, 50 %
     assert "50%" in r.where and "1f_m" in r.where
     assert r.detail["healthy_max_over_mesh"] == pytest.approx(1e-9 / 0.1)
     # a healthy sideband at 1e-4 of its mesh line is a sideband without a fault
     bad = dict(ok)
     bad[("ehl", 0.0)] = lines_of(side=(1e-4, 0, 0))
-    assert not S.sidebands_only_with_fault(bad).holds
+    assert not C.sidebands_only_with_fault(bad).holds
     # a fault whose sideband stays under 1e-5 of the mesh line: no sideband with a fault
     weak = dict(ok)
     weak[("none", 0.5)] = lines_of(side=(1e-7, 1e-2, 1e-2))
-    r = S.sidebands_only_with_fault(weak)
+    r = C.sidebands_only_with_fault(weak)
     assert not r.holds and r.measure == pytest.approx(1e-7) and r.where.startswith("none 50%")
     with pytest.raises(ValueError):
-        S.sidebands_only_with_fault({k: v for k, v in ok.items() if k[1] > 0})
+        C.sidebands_only_with_fault({k: v for k, v in ok.items() if k[1] > 0})
 
 
 def test_rise_with_severity_monotonic_and_not():
     sev = S.SEVERITY_STEPS
     rising = series(lambda m, s: lines_of(side=(1e-12 + s, 2e-12 + 2 * s, 1e-12 + s * s)),
                     severities=sev)
-    r = S.sidebands_rise_with_severity(rising)
+    r = C.sidebands_rise_with_severity(rising)
     assert r.holds
     # the smallest step ratio of s, 2s and s^2 over the 10 % steps: 1.0 / 0.9 (s from 90 %)
     assert r.measure == pytest.approx(1.0 / 0.9, rel=1e-9)
@@ -56,55 +58,55 @@ def test_rise_with_severity_monotonic_and_not():
     dips = {0.0: 1e-12, 0.25: 0.0110, 0.5: 0.0094, 0.75: 0.0234, 1.0: 0.0148}
     bad = series(lambda m, s: lines_of(side=(1e-12 + s, dips[s], 1e-12 + s)),
                  severities=tuple(dips))
-    r = S.sidebands_rise_with_severity(bad)
+    r = C.sidebands_rise_with_severity(bad)
     assert not r.holds
     assert r.measure == pytest.approx(0.0148 / 0.0234)       # the deeper of the two dips
     assert r.where.endswith("75%->100% 2f_m-f_r")
     # one model, one dip: enough to fail
     one = dict(rising)
     one[("coulomb", 0.7)] = one[("coulomb", 0.6)] * 0.999
-    assert not S.sidebands_rise_with_severity(one).holds
+    assert not C.sidebands_rise_with_severity(one).holds
     with pytest.raises(ValueError):
-        S.sidebands_rise_with_severity({("ehl", 0.5): lines_of()})
+        C.sidebands_rise_with_severity({("ehl", 0.5): lines_of()})
 
 
 def test_ehl_over_none_at_the_third_harmonic():
     side = {"none": 1.0, "coulomb": 1.2, "ehl": 1.6}
     up = series(lambda m, s: lines_of(side=(s, s, s * side[m])))
-    r = S.ehl_raises_3rd_harmonic_sidebands(up)
+    r = C.ehl_raises_3rd_harmonic_sidebands(up)
     assert r.holds and r.measure == pytest.approx(1.6)
     side["ehl"] = 1.5                                     # "by more than 50 %": not at 50 %
-    assert not S.ehl_raises_3rd_harmonic_sidebands(
+    assert not C.ehl_raises_3rd_harmonic_sidebands(
         series(lambda m, s: lines_of(side=(s, s, s * side[m])))).holds
     # lower and upper apart: the smaller decides, and names its side
     mixed = series(lambda m, s: np.array([[s, 1, s], [s, 1, s],
                                           [s * (2.0 if m == "ehl" else 1), 1,
                                            s * (1.2 if m == "ehl" else 1)]]))
-    r = S.ehl_raises_3rd_harmonic_sidebands(mixed)
+    r = C.ehl_raises_3rd_harmonic_sidebands(mixed)
     assert not r.holds and r.measure == pytest.approx(1.2) and r.where.endswith("3f_m+f_r")
 
 
 def test_friction_raises_mesh_harmonics_every_harmonic():
     gain = {"none": 1.0, "coulomb": 1.01, "ehl": 1.02}
-    r = S.friction_raises_mesh_harmonics(series(lambda m, s: lines_of(
+    r = C.friction_raises_mesh_harmonics(series(lambda m, s: lines_of(
         mesh=(gain[m], 0.5 * gain[m], 0.1 * gain[m]))))
     assert r.holds and r.measure == pytest.approx(1.01)
     # the paper's study: the 1st harmonic with Coulomb 0.1 % below friction-free
     low = series(lambda m, s: lines_of(mesh=(0.999 if m == "coulomb" else 1.0,
                                              0.5 * gain[m], 0.1 * gain[m])))
-    r = S.friction_raises_mesh_harmonics(low)
+    r = C.friction_raises_mesh_harmonics(low)
     assert not r.holds and r.measure == pytest.approx(0.999)
     assert r.where.startswith("coulomb") and r.where.endswith("1f_m")
     assert r.detail["min_ratio_per_harmonic"][1:] == pytest.approx([1.01, 1.01])
 
 
 def test_a_measure_rounded_onto_its_bound_gets_more_digits():
-    mesh = next(c for c in S.CLAIMS if c.name == "friction_raises_mesh_harmonics")
-    assert S.fmt_measure(mesh, 0.99998) == "0.999980"       # not "1.0000", which holds
-    assert S.fmt_measure(mesh, 1.00002) == "1.000020"
-    assert S.fmt_measure(mesh, 0.9791) == "0.9791"
-    ehl = next(c for c in S.CLAIMS if c.name == "ehl_raises_3rd_harmonic_sidebands")
-    assert S.fmt_measure(ehl, 1.498) == "1.498000" and S.fmt_measure(ehl, 2.37) == "2.37"
+    mesh = next(c for c in C.CLAIMS if c.name == "friction_raises_mesh_harmonics")
+    assert C.fmt_measure(mesh, 0.99998) == "0.999980"       # not "1.0000", which holds
+    assert C.fmt_measure(mesh, 1.00002) == "1.000020"
+    assert C.fmt_measure(mesh, 0.9791) == "0.9791"
+    ehl = next(c for c in C.CLAIMS if c.name == "ehl_raises_3rd_harmonic_sidebands")
+    assert C.fmt_measure(ehl, 1.498) == "1.498000" and C.fmt_measure(ehl, 2.37) == "2.37"
 
 
 def test_severity_cells_evaluate_each_claim_on_its_part_of_the_series():
@@ -199,7 +201,7 @@ def test_study_options_need_sweeps(tmp_path, capsys):
 def quick(tmp_path_factory, cfg):
     out = tmp_path_factory.mktemp("sweeps")
     messages = []
-    summary = S.run_sweeps(out, cfg, quick=True, workers=0, progress=messages.append)
+    summary = R.run_sweeps(out, cfg, quick=True, workers=0, progress=messages.append)
     return out, summary, messages
 
 
@@ -217,27 +219,27 @@ def test_quick_sweeps_write_every_file_and_one_row_per_claim_and_value(quick):
     assert len(rows) == n * 6 * 3
     assert {r["breakage_shape"] for r in rows} == set(BREAKAGE_SHAPES)
     claims = list(csv.DictReader(open(out / "claim_map.csv")))
-    assert len(claims) == len(S.CLAIMS) * len(plan.cells)
+    assert len(claims) == len(C.CLAIMS) * len(plan.cells)
     assert {(r["claim"], r["parameter"], r["label"]) for r in claims} == \
-        {(c.name, cell.parameter, cell.label) for c in S.CLAIMS for cell in plan.cells}
+        {(c.name, cell.parameter, cell.label) for c in C.CLAIMS for cell in plan.cells}
     assert {r["holds"] for r in claims} <= {"True", "False"}
     md = (out / "claim_map.md").read_text().splitlines()
-    assert len(md) == 2 + len(plan.cells) and all(c.text in md[0] for c in S.CLAIMS)
+    assert len(md) == 2 + len(plan.cells) and all(c.text in md[0] for c in C.CLAIMS)
     conv = list(csv.DictReader(open(out / "convergence.csv")))
     assert len(conv) == 18 and {r["fine_substeps"] for r in conv} == {"8"}
     # the claims at both extremes judged again on the cases with the step halved
     verdicts = summary["convergence_verdicts"]
     assert {(v["parameter"], v["claim"]) for v in verdicts} == \
-        {(p, c) for p in ("bearing_stiffness_n_per_m", "speed_rpm") for c in S.CLAIM_NAMES}
+        {(p, c) for p in ("bearing_stiffness_n_per_m", "speed_rpm") for c in C.CLAIM_NAMES}
     assert all(isinstance(v["holds_step_halved"], bool) for v in verdicts)
     data = json.load(open(out / "sweeps.json"))
-    assert set(data["claims"]) == set(S.CLAIM_NAMES)
+    assert set(data["claims"]) == set(C.CLAIM_NAMES)
     assert set(data["hertz_pressure_gpa_by_load_nm"]) == {"20", "100"}
     lo, hi = data["hertz_pressure_gpa_by_load_nm"]["20"]
     assert 0.2 < lo < hi < 0.35                                  # the README's 0.27-0.29
     assert len(data["cases"]) == n
     by_shape = list(csv.DictReader(open(out / "claim_map_by_shape.csv")))
-    assert len(by_shape) == len(S.CLAIMS) * len(BREAKAGE_SHAPES) * 2   # 50 and 100 %
+    assert len(by_shape) == len(C.CLAIMS) * len(BREAKAGE_SHAPES) * 2   # 50 and 100 %
 
 
 @pytest.mark.system
@@ -272,11 +274,11 @@ def test_a_cell_with_contact_loss_or_an_unconverged_case_is_flagged():
     metrics[keys[("ehl", 1.0)]]["contact_loss_samples"] = 7
     cell = S.Cell("load_torque_nm", 5.0, "5", keys)
     rows = S.evaluate_cell(cell, metrics, ch=1, flagged={keys[("none", 0.5)]: 0.03})
-    assert [r["claim"] for r in rows] == list(S.CLAIM_NAMES)
+    assert [r["claim"] for r in rows] == list(C.CLAIM_NAMES)
     assert all(r["contact_loss_samples"] == 7 and r["convergence_change"] == 0.03
                for r in rows)
-    assert rows[0]["holds"] is True and json.loads(rows[0]["detail"])["presence"] == S.PRESENCE
-    md = S.claim_table_markdown(rows, {"5": (0.14, 0.15)})
+    assert rows[0]["holds"] is True and json.loads(rows[0]["detail"])["presence"] == C.PRESENCE
+    md = R.claim_table_markdown(rows, {"5": (0.14, 0.15)})
     assert "contact loss (7 samples)" in md and "3.00% > 1 %" in md and "P_h 0.14-0.15" in md
     # a case that failed: its cells say so, they are not judged
     del metrics[keys[("none", 0.0)]]

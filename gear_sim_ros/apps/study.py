@@ -1,8 +1,9 @@
 """The paper's study: friction none / coulomb / ehl x breakage 0, 50, 100 %.
 
-Writes Figures 1, 2, 4, 5, 6 of the paper as PNG, a table of every number
-plotted (CSV and JSON, with the operating point), and the paper's
-conclusions checked against what our model gives (``conclusions.json``).
+Computes the nine cases and every number Figures 1, 2, 4, 5, 6 of the paper plot,
+with the operating point and the paper's conclusions checked against what our
+model gives; :func:`gear_sim_ros.apps.reports.study.run_study` writes them (PNG
+figures, CSV and JSON tables, ``conclusions.json``).
 
 Every case starts from static equilibrium, settles, and is then analysed on a
 synchronous record (a whole number of revolutions of both shafts: 47 pinion
@@ -12,24 +13,19 @@ sideband falls on a DFT bin and is read without leakage.
 
 from __future__ import annotations
 
-import csv
-import json
-import math
-import os
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..analysis.spectrum import amplitude_spectrum, line_amplitudes, synchronous_length
-from ..config import SimConfig, load_config
+from ..config import SimConfig
 from ..errors import ParameterError, check_range
-from ..physics.friction import FRICTION_MODELS, mu_along_path, operating_range, path_kinematics
-from ..physics.mesh import build_mesh_table, tooth_in_mesh
-from ..physics.model import Condition, nominal_normal_load
+from ..physics.friction import FRICTION_MODELS, operating_range
+from ..physics.mesh import tooth_in_mesh
+from ..physics.model import nominal_normal_load
 from ..physics.simulator import ACC_COLUMNS, GearboxSimulator
 
 SEVERITIES = (0.0, 0.5, 1.0)
@@ -121,27 +117,10 @@ def run_case(cfg: SimConfig, friction_model: str, severity: float,
                       in_mesh, sim.contact_loss_samples - lost_before, residual)
 
 
-def run_study(out_dir: str | os.PathLike[str], cfg: SimConfig | None = None,
-              channel: str = "pinion_y", settle_s: float = 0.5,
-              progress: Callable[[str], object] | None = None) -> dict:
-    """Run the nine cases, write figures and tables into ``out_dir``; return the summary.
-
-    The arguments are checked (ParameterError) before ``out_dir`` is created."""
-    if channel not in ACC_COLUMNS:
-        raise ParameterError("channel", channel, "one of " + ", ".join(ACC_COLUMNS))
-    settle_s = check_range("settle_s", settle_s, 0)
-    cfg = cfg or load_config()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+def run_cases(cfg: SimConfig, settle_s: float = 0.5,
+              progress: Callable[[str], object] | None = None) -> list[CaseResult]:
+    """The nine cases (friction model x severity), in order, each said when done."""
     say = progress or (lambda msg: None)
-    op = study_operating_range(cfg)
-    say("operating point in Xu et al.'s inputs, over the path of contact: P_h "
-        f"{op['hertz_pressure_gpa'][0]:.3f}-{op['hertz_pressure_gpa'][1]:.3f} GPa, SR "
-        f"{op['slide_roll'][0]:+.3f} to {op['slide_roll'][1]:+.3f}, V_e "
-        f"{op['entrain_speed_ms'][0]:.2f}-{op['entrain_speed_ms'][1]:.2f} m/s, R "
-        f"{op['radius_m'][0] * 1e3:.2f}-{op['radius_m'][1] * 1e3:.2f} mm, nu0 "
-        f"{op['viscosity_mpas']:g} mPa s, S {op['roughness_um']:g} um (their fitted "
-        "ranges are not known here: see the README)")
     cases = [(m, s) for m in FRICTION_MODELS for s in SEVERITIES]
     results = []
     for i, (m, s) in enumerate(cases, 1):
@@ -151,17 +130,26 @@ def run_study(out_dir: str | os.PathLike[str], cfg: SimConfig | None = None,
                 "model" if r.contact_loss_samples else "")
         say(f"[{i}/{len(cases)}] friction={m:<7} severity={s:.0%}  "
             f"{r.wall_seconds:.1f} s wall{lost}")
-    ch = ACC_COLUMNS.index(channel)
-    summary = _tables(out, cfg, results, channel)
-    say("writing figures")
-    _figures(out, cfg, results, ch, channel, summary["operating_point"]["coulomb_mu_used"])
-    summary["files"] = sorted(p.name for p in out.iterdir())
-    return summary
+    return results
+
+
+def operating_point_text(cfg: SimConfig) -> str:
+    """The operating point in Xu et al.'s inputs over the path of contact, in words."""
+    op = study_operating_range(cfg)
+    return ("operating point in Xu et al.'s inputs, over the path of contact: P_h "
+            f"{op['hertz_pressure_gpa'][0]:.3f}-{op['hertz_pressure_gpa'][1]:.3f} GPa, SR "
+            f"{op['slide_roll'][0]:+.3f} to {op['slide_roll'][1]:+.3f}, V_e "
+            f"{op['entrain_speed_ms'][0]:.2f}-{op['entrain_speed_ms'][1]:.2f} m/s, R "
+            f"{op['radius_m'][0] * 1e3:.2f}-{op['radius_m'][1] * 1e3:.2f} mm, nu0 "
+            f"{op['viscosity_mpas']:g} mPa s, S {op['roughness_um']:g} um (their fitted "
+            "ranges are not known here: see the docs)")
 
 
 # --- tables and conclusions -------------------------------------------------------------
 
-def _tables(out: Path, cfg: SimConfig, results: Sequence[CaseResult], channel: str) -> dict:
+def summarize(cfg: SimConfig, results: Sequence[CaseResult], channel: str) -> dict:
+    """Every number the figures plot (``rows``: a line per case, channel and harmonic),
+    the operating point, the natural frequencies, and the paper's conclusions checked."""
     rows = []
     for r in results:
         for c, name in enumerate(ACC_COLUMNS):
@@ -171,10 +159,6 @@ def _tables(out: Path, cfg: SimConfig, results: Sequence[CaseResult], channel: s
                              "channel": name, "harmonic": k, "lower_sideband": lo,
                              "mesh_line": mesh, "upper_sideband": up,
                              "sideband_energy_6": r.sideband_energy[c, h]})
-    with open(out / "study_table.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
     cond = cfg.condition.describe()
     g = cfg.params.geometry
     sim = GearboxSimulator(cfg.params, cfg.condition.with_(friction_model="coulomb"))
@@ -206,10 +190,6 @@ def _tables(out: Path, cfg: SimConfig, results: Sequence[CaseResult], channel: s
         "rows": rows,
     }
     summary["conclusions"] = conclusions(results, ACC_COLUMNS.index(channel))
-    with open(out / "study_table.json", "w") as f:
-        json.dump(summary, f, indent=1)
-    with open(out / "conclusions.json", "w") as f:
-        json.dump(summary["conclusions"], f, indent=1)
     return summary
 
 
@@ -262,137 +242,3 @@ def conclusions(results: Sequence[CaseResult], ch: int) -> dict:
 
 
 # --- figures ------------------------------------------------------------------------------
-
-def _figures(out: Path, cfg: SimConfig, results: Sequence[CaseResult], ch: int, channel: str,
-             coul: float) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    p, cond, g = cfg.params, cfg.condition, cfg.params.geometry
-    colors = {"none": "tab:blue", "coulomb": "tab:orange", "ehl": "tab:green"}
-    fn0 = nominal_normal_load(p, cond)
-
-    # Figure 1: mesh stiffness over one pinion revolution
-    fig, ax = plt.subplots(figsize=(9, 3.8))
-    for s, c in zip(SEVERITIES, ("k", "tab:orange", "tab:red")):
-        t = build_mesh_table(g, k0=p.k0, friction_model="none", lubricant=cond.lubricant,
-                             pinion_speed=cond.speed, normal_load=fn0, severity=s,
-                             broken_tooth=int(cond.broken_tooth), per_mesh=p.table_per_mesh)
-        ax.plot(np.degrees(t.angle), t.mesh_stiffness / 1e8, color=c, lw=0.8,
-                label="healthy" if s == 0 else f"{s:.0%} tooth breakage")
-    ax.set(xlabel="pinion angle [deg]", ylabel="mesh stiffness K_m [1e8 N/m]",
-           title="Figure 1: time-varying mesh stiffness, K_m = k0 L", xlim=(0, 360))
-    ax.legend(loc="lower right")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "fig1_mesh_stiffness.png", dpi=120)
-    plt.close(fig)
-
-    # Figure 2: mu along the path of contact
-    x = np.linspace(0, g.path_length, 801)[1:-1]
-    kin = path_kinematics(g, x, cond.speed)
-    mu = mu_along_path(g, cond.lubricant, kin, fn0 / g.mean_contact_length)
-    fig, ax = plt.subplots(figsize=(7, 3.8))
-    ax.plot(x * 1e3, np.zeros_like(x), color=colors["none"], label="friction-free")
-    ax.plot(x * 1e3, np.full_like(x, coul), color=colors["coulomb"],
-            label=f"Coulomb (mean EHL) mu = {coul:.4f}")
-    ax.plot(x * 1e3, mu, color=colors["ehl"], label="EHL (Xu et al. 2007)")
-    ax.axvline(g.pitch_point_x * 1e3, color="grey", ls="--", lw=0.8)
-    ax.text(g.pitch_point_x * 1e3, ax.get_ylim()[1] * 0.95, " pitch point", color="grey",
-            va="top")
-    ax.set(xlabel="position along the path of contact [mm]", ylabel="friction coefficient mu",
-           title=f"Figure 2: friction models ({cond.viscosity * 1e3:g} mPa s, "
-                 f"{cond.speed * 60 / 2 / math.pi:g} rpm)")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    _legend_below(fig, ax)
-    fig.savefig(out / "fig2_friction_coefficient.png", dpi=120, bbox_inches="tight")
-    plt.close(fig)
-
-    # Figure 4: time signal and spectrum, healthy and 100 %
-    by = {(r.friction_model, r.severity): r for r in results}
-    fm = results[0].freqs
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7))
-    for row, s in enumerate((0.0, 1.0)):
-        for m in FRICTION_MODELS:
-            r = by[(m, s)]
-            axes[row, 0].plot(r.time * 1e3, r.signal[ch], lw=0.6, color=colors[m], label=m)
-            axes[row, 1].semilogy(fm, np.maximum(r.spectrum[ch], 1e-7), lw=0.6,
-                                  color=colors[m], label=m)
-        if s > 0:
-            _mark_broken_tooth(axes[row, 0], by[(FRICTION_MODELS[0], s)], cond)
-        state = "healthy" if s == 0 else "100 % tooth breakage"
-        axes[row, 0].set(title=f"({'ac'[row]}) {state}: time signal", xlabel="time [ms]",
-                         ylabel=f"{channel} acceleration [m/s^2]")
-        axes[row, 1].set(title=f"({'bd'[row]}) {state}: spectrum", xlabel="frequency [Hz]",
-                         ylabel="amplitude [m/s^2]", xlim=(0, 6000), ylim=(1e-5, None))
-        for a in axes[row]:
-            a.grid(alpha=0.3)
-    fig.suptitle("Figure 4: vibration of the pinion bearing (y, line of action), one pinion "
-                 "revolution and spectrum of a synchronous record")
-    fig.tight_layout()
-    _legend_below(fig, axes[0, 0], line_width=2.0)
-    fig.savefig(out / "fig4_time_and_spectrum.png", dpi=120, bbox_inches="tight")
-    plt.close(fig)
-
-    # Figures 5 and 6: grouped bars
-    def bars(ax: Any, values: Mapping[str, Sequence[float]], title: str, ylabel: str) -> None:
-        width = 0.26
-        xs = np.arange(len(SEVERITIES))
-        for j, m in enumerate(FRICTION_MODELS):
-            ax.bar(xs + (j - 1) * width, values[m], width, color=colors[m], label=m)
-        ax.set_xticks(xs, [f"{s:.0%}" for s in SEVERITIES])
-        ax.set(title=title, xlabel="tooth breakage", ylabel=ylabel)
-        ax.grid(alpha=0.3, axis="y")
-
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
-    for h, k in enumerate(HARMONICS):
-        vals = {m: [by[(m, s)].lines[ch, h, 1] for s in SEVERITIES] for m in FRICTION_MODELS}
-        mesh_hz = g.teeth_pinion * cond.speed / (2 * math.pi)
-        bars(axes[h], vals, f"{k} x mesh frequency ({k * mesh_hz:.0f} Hz)", "peak [m/s^2]")
-    fig.suptitle(f"Figure 5: spectral peaks at the mesh harmonics ({channel})")
-    fig.tight_layout()
-    _legend_below(fig, axes[0])
-    fig.savefig(out / "fig5_mesh_harmonics.png", dpi=120, bbox_inches="tight")
-    plt.close(fig)
-
-    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
-    for h, k in enumerate(HARMONICS):
-        for side, (idx, name) in enumerate(((0, "lower f_sb = k f_m - f_r"),
-                                            (2, "upper f_sb = k f_m + f_r"))):
-            vals = {m: [by[(m, s)].lines[ch, h, idx] for s in SEVERITIES]
-                    for m in FRICTION_MODELS}
-            bars(axes[side, h], vals, f"{name.split()[0]} sideband, harmonic {k}",
-                 "peak [m/s^2]")
-    fig.suptitle(f"Figure 6: sidebands k f_m -/+ f_r around the mesh harmonics ({channel})")
-    fig.tight_layout()
-    _legend_below(fig, axes[0, 0])
-    fig.savefig(out / "fig6_sidebands.png", dpi=120, bbox_inches="tight")
-    plt.close(fig)
-
-
-def _mark_broken_tooth(ax: Any, r: CaseResult, cond: Condition) -> None:
-    """Shade where the broken tooth is in mesh (from the pinion angle, on the
-    accelerometers' time): the record starts wherever the settle ended."""
-    t = r.time * 1e3
-    m = r.broken_in_mesh.astype(int)
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], m, [0]])))
-    dt = t[1] - t[0]
-    for a, b in zip(edges[::2], edges[1::2]):
-        ax.axvspan(t[a], t[b - 1] + dt, color="tab:red", alpha=0.12, lw=0)
-        ax.text(t[a], 0.98, f" tooth {int(cond.broken_tooth)} in mesh", fontsize=8,
-                va="top", color="tab:red", transform=ax.get_xaxis_transform())
-
-
-def _legend_below(fig: Any, ax: Any, line_width: float | None = None) -> None:
-    """One legend for the whole figure, under it: inside an axes a legend hides
-    whatever data fall behind it, and where that is depends on the channel and
-    the model. Save with ``bbox_inches="tight"`` to keep it in the image."""
-    handles, labels = ax.get_legend_handles_labels()
-    leg = fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0),
-                     ncol=len(labels), frameon=False)
-    if line_width:
-        # the plots' hairlines are too thin to tell the colours apart in a legend
-        for h in leg.legend_handles:
-            h.set_linewidth(line_width)

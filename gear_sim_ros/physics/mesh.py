@@ -280,40 +280,8 @@ def build_mesh_table(geom: GearGeometry, *, k0: float, friction_model: str,
                            "pair always has other teeth in contact, so this is a bug")
     stiffness = k0 * length
 
-    x = (np.arange(n_cells) + 0.5) * geom.path_length / n_cells
-    kin = path_kinematics(geom, x, pinion_speed)
-    w_mean = normal_load / geom.mean_contact_length
-    mu_c = float("nan")
-    if friction_model == "none":
-        phi = [np.zeros_like(length)] * 3
-    else:
-        if friction_model == "coulomb":
-            mu_c = (mean_ehl_mu(geom, lubricant, pinion_speed, w_mean)
-                    if coulomb_mu is None else float(coulomb_mu))
-            levels = np.array([w_mean])
-            mu = np.full((1, n_cells), mu_c)
-        else:
-            # mu depends on the load per length w = F_n0 / L(theta); tabulate it
-            # on a few load levels spanning this table's L range and
-            # interpolate linearly (mu varies like w^0.5 here: smooth).
-            w = normal_load / length
-            levels = np.linspace(w.min(), w.max(), n_load_levels) if np.ptp(w) > 0 \
-                else np.array([w.min()])
-            mu = mu_along_path(geom, lubricant, kin, levels[:, None])
-        sgn = kin.slide_sign / sinb
-        integrands = np.stack([-mu * sgn, -mu * sgn * kin.rho1, mu * sgn * kin.rho2])
-        cum = _Cumulative(integrands, geom.path_length)     # shape (3, L, cells)
-        sums = _sum_lines(cum, healthy, broken)              # (3, L, N)
-        if levels.size == 1:
-            s = sums[:, 0, :]
-        else:
-            w = normal_load / length
-            u = (w - levels[0]) / (levels[1] - levels[0])
-            j = np.clip(u.astype(np.int64), 0, levels.size - 2)
-            f = u - j
-            cols = np.arange(length.size)
-            s = sums[:, j, cols] * (1 - f) + sums[:, j + 1, cols] * f
-        phi = list(s / length)
+    phi, mu_c = _friction_tables(geom, friction_model, lubricant, pinion_speed, normal_load,
+                                 coulomb_mu, length, (healthy, broken), n_cells, n_load_levels)
     if contact_band is None:
         contact_band = hertz_band_width(geom, lubricant, normal_load)
     check_range("contact_band [m]", contact_band, 0.0, geom.base_pitch)
@@ -324,6 +292,50 @@ def build_mesh_table(geom: GearGeometry, *, k0: float, friction_model: str,
     return MeshTable(angle=angle, contact_length=length, mesh_stiffness=stiffness,
                      phi_f=phi[0], phi_p=phi[1], phi_g=phi[2], coulomb_mu=mu_c,
                      friction_model=friction_model)
+
+
+def _friction_tables(geom: GearGeometry, friction_model: str, lubricant: Lubricant,
+                     pinion_speed: float, normal_load: float, coulomb_mu: float | None,
+                     length: np.ndarray, windows: tuple, n_cells: int,
+                     n_load_levels: int) -> tuple[list[np.ndarray], float]:
+    """The friction tables phi_f, phi_p, phi_g (force and the two torques per unit normal
+    load, integrated along every line in contact) and the coulomb model's mu (NaN for
+    the others)."""
+    healthy, broken = windows
+    sinb = math.sin(geom.base_helix_angle)
+    x = (np.arange(n_cells) + 0.5) * geom.path_length / n_cells
+    kin = path_kinematics(geom, x, pinion_speed)
+    w_mean = normal_load / geom.mean_contact_length
+    mu_c = float("nan")
+    if friction_model == "none":
+        return [np.zeros_like(length)] * 3, mu_c
+    if friction_model == "coulomb":
+        mu_c = (mean_ehl_mu(geom, lubricant, pinion_speed, w_mean)
+                if coulomb_mu is None else float(coulomb_mu))
+        levels = np.array([w_mean])
+        mu = np.full((1, n_cells), mu_c)
+    else:
+        # mu depends on the load per length w = F_n0 / L(theta); tabulate it
+        # on a few load levels spanning this table's L range and
+        # interpolate linearly (mu varies like w^0.5 here: smooth).
+        w = normal_load / length
+        levels = np.linspace(w.min(), w.max(), n_load_levels) if np.ptp(w) > 0 \
+            else np.array([w.min()])
+        mu = mu_along_path(geom, lubricant, kin, levels[:, None])
+    sgn = kin.slide_sign / sinb
+    integrands = np.stack([-mu * sgn, -mu * sgn * kin.rho1, mu * sgn * kin.rho2])
+    cum = _Cumulative(integrands, geom.path_length)     # shape (3, L, cells)
+    sums = _sum_lines(cum, healthy, broken)              # (3, L, N)
+    if levels.size == 1:
+        s = sums[:, 0, :]
+    else:
+        w = normal_load / length
+        u = (w - levels[0]) / (levels[1] - levels[0])
+        j = np.clip(u.astype(np.int64), 0, levels.size - 2)
+        f = u - j
+        cols = np.arange(length.size)
+        s = sums[:, j, cols] * (1 - f) + sums[:, j + 1, cols] * f
+    return list(s / length), mu_c
 
 
 def hertz_band_width(geom: GearGeometry, lubricant: Lubricant, normal_load: float) -> float:

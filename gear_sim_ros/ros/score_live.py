@@ -27,7 +27,9 @@ from sensor_msgs.msg import PointCloud2
 
 from .. import topics as T
 from ..analysis.scoring import window_labels
-from ..apps.score import CaseScore, Protocol, ScoreError, _report, _write, case_onset, splits
+from ..apps.reports.score import write_report
+from ..apps.score import CaseScore, Protocol, ScoreError, case_onset, splits
+from ..apps.score_report import build_report
 from ..table import read_columns
 from .flow import ack_topic
 from .qos import FLOW_QOS, qos_of
@@ -167,10 +169,10 @@ def run_live(dataset_dir: str | os.PathLike, command: str, out_dir: str,
         executor.shutdown()
         if own_context:
             rclpy.try_shutdown()
-    report = _report(cases, [command], proto)
+    report = build_report(cases, [command], proto)
     report["live"] = {"command": command, "rate": rate, "windows": {
         c.row["case_id"]: {"start_sample": c.starts.tolist(), "end_sample": c.ends.tolist(),
                            **{k: c.result[command][k] for k in ("scores", "alarms")
                               if k in c.result[command]}} for c in cases}}
-    _write(report, Path(out_dir), proto)
+    write_report(report, Path(out_dir))
     return report

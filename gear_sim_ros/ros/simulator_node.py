@@ -36,7 +36,7 @@ from std_msgs.msg import String
 
 from .. import __version__
 from .. import topics as T
-from ..config import NODE, Scenario, parse_parameters, read_parameters
+from ..config import NODE, Scenario, SimConfig, parse_parameters, read_parameters
 from ..errors import GearSimError
 from ..parameters import (
     CONDITION_KEYS,
@@ -85,20 +85,7 @@ class SimulatorNode(Node):
 
     def __init__(self, name: str = NODE, bus=None, **kwargs):
         super().__init__(name, **kwargs)
-        defaults, _ = read_parameters(None)
-        geometry_teeth = int(defaults["geometry"]["teeth_pinion"])
-        self._cond_specs = {s.name: s for s in condition_specs(geometry_teeth)}
-        self._stream_specs = {s.name: s for s in STREAM}
-        fixed = fixed_specs()
-        declare(self, (*self._cond_specs.values(), *self._stream_specs.values()), defaults)
-        declare_model(self, fixed, defaults)
-
-        values = {k: self.get_parameter(k).value for k in CONDITION_KEYS}
-        values["seed"] = self.get_parameter("seed").value
-        for s in fixed:
-            group, key = s.name.split(".", 1)
-            values.setdefault(group, {})[key] = self.get_parameter(s.name).value
-        cfg = parse_parameters(values, "parameters of " + self.get_name())
+        cfg = self._declare_parameters()
         scenario_path = self.get_parameter("scenario_file").value
         # a bad scenario file is an error before anything is computed
         scenario = Scenario.load(scenario_path, cfg.condition) if scenario_path else None
@@ -124,17 +111,7 @@ class SimulatorNode(Node):
         self._end_index = (self.sim.sample_index + int(round(self.duration_s * self.fs))
                            if self.duration_s else None)
 
-        def pub(cls: type, topic: T.Topic) -> TeePublisher:
-            return TeePublisher(self, cls, topic.name, qos_of(topic), bus)
-        self.pub_vib = pub(PointCloud2, T.VIBRATION)
-        self.pub_truth = pub(PointCloud2, T.GROUND_TRUTH)
-        self.pub_cond = pub(PointCloud2, T.CONDITION_TOPIC)
-        self.pub_end = pub(PointCloud2, T.STREAM_END)
-        # the units of every column, once and latched: a recording names its own units
-        self.pub_units = pub(String, T.UNITS)
-        self.pub_units.publish(units_msg(__version__))
-        self.pub_clock = pub(ClockMsg, T.CLOCK_TOPIC)
-        self.pub_diag = pub(DiagnosticArray, T.DIAGNOSTICS)
+        self._make_publishers(bus)
         # consumers in other processes that acknowledge blocks hold the stream back
         self.flow = FlowProducer(self, T.VIBRATION.name)
         self._proposed = None
@@ -165,6 +142,37 @@ class SimulatorNode(Node):
                "as fast as the consumers allow") + f"; friction {c['friction_model']}, tooth "
             f"{c['broken_tooth']} severity {c['severity']:g}, {c['speed_rpm']:g} rpm, "
             f"{c['load_torque_nm']:g} N m" + (f"; scenario {scenario_path}" if scenario else ""))
+
+    def _declare_parameters(self) -> SimConfig:
+        """Declare every parameter (the condition, the stream's, the model's), and the
+        model and condition they give, checked."""
+        defaults, _ = read_parameters(None)
+        geometry_teeth = int(defaults["geometry"]["teeth_pinion"])
+        self._cond_specs = {s.name: s for s in condition_specs(geometry_teeth)}
+        self._stream_specs = {s.name: s for s in STREAM}
+        fixed = fixed_specs()
+        declare(self, (*self._cond_specs.values(), *self._stream_specs.values()), defaults)
+        declare_model(self, fixed, defaults)
+        values = {k: self.get_parameter(k).value for k in CONDITION_KEYS}
+        values["seed"] = self.get_parameter("seed").value
+        for s in fixed:
+            group, key = s.name.split(".", 1)
+            values.setdefault(group, {})[key] = self.get_parameter(s.name).value
+        return parse_parameters(values, "parameters of " + self.get_name())
+
+    def _make_publishers(self, bus) -> None:
+        """The simulator's topics (each also handed to ``bus``'s consumers, if any)."""
+        def pub(cls: type, topic: T.Topic) -> TeePublisher:
+            return TeePublisher(self, cls, topic.name, qos_of(topic), bus)
+        self.pub_vib = pub(PointCloud2, T.VIBRATION)
+        self.pub_truth = pub(PointCloud2, T.GROUND_TRUTH)
+        self.pub_cond = pub(PointCloud2, T.CONDITION_TOPIC)
+        self.pub_end = pub(PointCloud2, T.STREAM_END)
+        # the units of every column, once and latched: a recording names its own units
+        self.pub_units = pub(String, T.UNITS)
+        self.pub_units.publish(units_msg(__version__))
+        self.pub_clock = pub(ClockMsg, T.CLOCK_TOPIC)
+        self.pub_diag = pub(DiagnosticArray, T.DIAGNOSTICS)
 
     # --- parameters -------------------------------------------------------------
     def _validate(self, params) -> SetParametersResult:

@@ -1,0 +1,208 @@
+"""The report of ``gear-sim score``: the cases scored on the engine, and the report of
+:mod:`gear_sim_ros.apps.score_report` written (``scores.csv``, ``summary.json``,
+``summary.md``) and drawn (``scores.png``, ``roc_by_severity.png``)."""
+
+from __future__ import annotations
+
+import csv
+import os
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...analysis.scoring import window_labels
+from ...jsonfile import write_json
+from ..score import CaseScore, Protocol, ScoreError, case_onset, load_detector, score_case, splits
+from ..score_report import SPLITS, build_report
+
+
+def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_dir: str,
+                proto: Protocol = Protocol(), *, workers: int | None = None,
+                scheduler: str | None = None,
+                say: Callable[[str], object] = lambda m: None) -> dict:
+    """Score ``detectors`` over a dataset; writes the report into ``out_dir``."""
+    from ...dataset import load
+    from ..engine import Engine
+    proto.check()
+    if not detectors:
+        raise ScoreError("no detector to score")
+    for d in detectors:                      # unknown names fail before anything runs
+        load_detector(d)
+    # absolute: a worker of an existing cluster runs in another folder
+    dataset_dir = Path(dataset_dir).absolute()
+    ds = load(dataset_dir)
+    rows = [r for r in ds.rows() if r["status"] == "ok"]
+    if not rows:
+        raise ScoreError(f"{dataset_dir}: no complete case to score")
+    teeth = _teeth(ds, rows[0])
+    jobs = []
+    for r in rows:
+        jobs.append({"path": str(dataset_dir / r["file"]), "case_id": r["case_id"],
+                     "sample_rate_hz": r["sample_rate_hz"], "speed_rpm": r["speed_rpm"],
+                     "load_torque_nm": r["load_torque_nm"],
+                     "protocol": asdict(proto), "detectors": list(detectors), **teeth})
+    for line in proto.lines():
+        say(line)
+    cwd = os.getcwd()
+    if cwd not in os.environ.get("PYTHONPATH", "").split(os.pathsep):
+        os.environ["PYTHONPATH"] = os.pathsep.join(
+            p for p in (cwd, os.environ.get("PYTHONPATH", "")) if p)
+    if cwd not in sys.path:
+        sys.path.insert(0, cwd)
+    split = splits(rows, proto.calibration_fraction)
+    cases: list[CaseScore | None] = [None] * len(rows)
+    with Engine(workers=workers, scheduler=scheduler) as engine:
+        say(f"scoring {len(rows)} cases x {len(detectors)} detector(s) on "
+            f"{engine.describe()}")
+        done = 0
+        for o in engine.map(score_case, jobs, keys=[j["case_id"] for j in jobs]):
+            done += 1
+            if not o.ok:
+                raise ScoreError(f"{jobs[o.index]['case_id']}: {o.error}")
+            r = rows[o.index]
+            res: Any = o.result
+            starts, ends = np.array(res["starts"]), np.array(res["ends"])
+            onset = case_onset(r)
+            cases[o.index] = CaseScore(r, split[r["case_id"]],
+                                       onset, starts, ends, window_labels(starts, ends, onset),
+                                       res["detectors"])
+            say(f"[{done}/{len(rows)}] {r['case_id']}")
+    report = build_report([c for c in cases if c is not None], list(detectors), proto)
+    write_report(report, Path(out_dir))
+    return report
+
+
+
+
+def _teeth(ds: Any, row: dict) -> dict:
+    """The gears of the dataset's cases, from the first case's spec row (every case of a
+    spec shares the parameters file)."""
+    geo = ds.spec_row(int(row["case"]))["parameters"]["geometry"]
+    return {"teeth_pinion": int(geo["teeth_pinion"]), "teeth_gear": int(geo["teeth_gear"])}
+
+
+
+
+def write_report(report: dict, out: Path) -> None:
+    """``scores.csv``, ``summary.json``, ``summary.md`` and the figures into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = report["cases"]
+    if rows:
+        with open(out / "scores.csv", "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    write_json(out / "summary.json", report)
+    (out / "summary.md").write_text(markdown(report), encoding="utf-8")
+    _plots(report, out)
+
+
+
+
+def _fmt(v: Any, spec: str = ".3f") -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def markdown(report: dict) -> str:
+    """The report as Markdown: the protocol, the detectors ranked by NAB, the AUC by split."""
+    lines = ["# Detector scores", ""] + [f"    {t}" for t in report["protocol_text"]] + [""]
+    det = report["detectors"]
+    order = sorted(det, key=lambda n: -(det[n]["nab"]["standard"] or -1e9))
+    lines += ["| rank | detector | AUC | delay median (s) | delay p90 (s) | missed | "
+              "false alarms / h (95 % CI) | healthy h | NAB standard | NAB low FP | "
+              "NAB low FN |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for i, n in enumerate(order, 1):
+        d = det[n]
+        ci = d["false_alarms_per_hour_95ci"]
+        lines.append(
+            f"| {i} | `{n}` | {_fmt(d['auc'])} | {_fmt(d['delay_median_s'], '.2f')} | "
+            f"{_fmt(d['delay_p90_s'], '.2f')} | {d['missed']}/{d['faulty_cases']} | "
+            f"{_fmt(d['false_alarms_per_hour'], '.1f')} ({_fmt(ci[0], '.1f')}-"
+            f"{_fmt(ci[1], '.1f')}) | {d['healthy_hours']:.3f} | "
+            f"{_fmt(d['nab']['standard'], '.1f')} | {_fmt(d['nab']['reward_low_fp'], '.1f')} | "
+            f"{_fmt(d['nab']['reward_low_fn'], '.1f')} |")
+    lines += _auc_by_lines(report, order)
+    if report["errors"]:
+        lines += ["", "Errors:"] + [f"- {e}" for e in report["errors"]]
+    return "\n".join(lines) + "\n"
+
+
+def _auc_by_lines(report: dict, order: list[str]) -> list[str]:
+    """The AUC of each detector by split: a table per case parameter, its groups the
+    parameter's values (or quantile bins, with their edges said)."""
+    det = report["detectors"]
+    lines: list[str] = []
+    for key in SPLITS:
+        groups = list(dict.fromkeys(g for n in order for g in det[n]["auc_by"].get(key, {})))
+        if not groups:
+            continue
+        edges = report.get("auc_by_bin_edges", {}).get(key)
+        how = (f"quantile bins, edges {', '.join(f'{e:.4g}' for e in edges)}" if edges
+               else "by value")
+        lines += ["", f"AUC by {key} ({how}; negatives: every healthy window):", "",
+                  "| detector | " + " | ".join(groups) + " |",
+                  "|---|" + "---|" * len(groups)]
+        for n in order:
+            by = det[n]["auc_by"].get(key, {})
+            lines.append(f"| `{n}` | " + " | ".join(_fmt(by.get(g)) for g in groups) + " |")
+    return lines
+
+
+def _plots(report: dict, out: Path) -> None:
+    """``scores.png`` (ROC, delays, false alarms against threshold) and
+    ``roc_by_severity.png``."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    det = report["detectors"]
+    if not det:
+        return
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
+    for n, d in det.items():
+        axes[0].plot(d["roc"]["fpr"], d["roc"]["tpr"], label=f"{n} (AUC {_fmt(d['auc'], '.2f')})")
+    axes[0].plot([0, 1], [0, 1], "k:", lw=0.8)
+    axes[0].set(xlabel="false-positive rate (healthy windows)",
+                ylabel="true-positive rate (faulty windows)", title="ROC, evaluation split")
+    axes[0].legend(fontsize=8, loc="lower right")
+    for n in det:
+        pts = [(r["severity"], r["delay_s"]) for r in report["cases"]
+               if r["detector"] == n and r["delay_s"] is not None]
+        if pts:
+            x, y = zip(*pts)
+            axes[1].plot(x, y, "o", ms=4, alpha=0.7, label=n)
+    axes[1].set(xlabel="severity after the onset", ylabel="detection delay, s",
+                title="delay from the first window wholly after the onset")
+    axes[1].axhline(0, color="k", lw=0.6)
+    if axes[1].get_legend_handles_labels()[0]:
+        axes[1].legend(fontsize=8)
+    for n, d in det.items():
+        c = d["false_alarms_against_threshold"]
+        if c["threshold"]:
+            axes[2].semilogy(c["threshold"], np.maximum(c["per_hour"], 1e-3), ".-", label=n)
+            if d["threshold"] is not None:
+                axes[2].axvline(d["threshold"], lw=0.6, ls="--", color="k")
+    axes[2].set(xlabel="threshold (score units of each detector)",
+                ylabel="false-alarm events per hour (evaluation)",
+                title="false alarms against threshold (dashed: calibrated)")
+    if axes[2].get_legend_handles_labels()[0]:
+        axes[2].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "scores.png", dpi=110)
+    plt.close(fig)
+    fig, axes = plt.subplots(1, len(det), figsize=(3.6 * len(det), 3.6), squeeze=False)
+    for ax, (n, d) in zip(axes[0], det.items()):
+        for sev, r in d["roc_by_severity"].items():
+            auc_s = d["auc_by"]["severity"].get(sev)
+            ax.plot(r["fpr"], r["tpr"], label=f"{float(sev):.0%} (AUC {_fmt(auc_s, '.2f')})")
+        ax.plot([0, 1], [0, 1], "k:", lw=0.8)
+        ax.set(title=n, xlabel="false-positive rate")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="lower right", title="severity", title_fontsize=7)
+    axes[0][0].set_ylabel("true-positive rate")
+    fig.tight_layout()
+    fig.savefig(out / "roc_by_severity.png", dpi=110)
+    plt.close(fig)

@@ -1,0 +1,254 @@
+"""The scores of detectors over a dataset, by the protocol of :mod:`.score` (no rclpy).
+
+:func:`build_report` takes every case's windows, labels and each detector's scores
+or alarms and returns the report record: per detector the calibrated threshold
+(on the healthy windows of the calibration split only), AUC with its standard
+error and by split, detection delays, false alarms with their Garwood interval,
+NAB under each profile, ROC curves; per case and detector one row.
+:mod:`gear_sim_ros.apps.reports.score` writes and draws it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..analysis.scoring import (
+    FAULTY,
+    HEALTHY,
+    NAB_PROFILES,
+    alarm_events,
+    auc,
+    auc_standard_error,
+    calibrate_threshold,
+    detection_delay,
+    false_alarm_events,
+    nab_score,
+    poisson_interval,
+    roc_curve,
+)
+from .score import CaseScore, Protocol, fault_severity
+
+#: the splits of the AUC: by these case parameters (a continuous one in quantile bins)
+SPLITS = ("severity", "friction_model", "speed_rpm", "sensor_noise_ms2")
+CONTINUOUS = ("speed_rpm", "sensor_noise_ms2")
+#: quantile bins of a continuous split (fewer distinct values: one group each)
+BINS = 4
+
+
+def bin_edges(values: Sequence[float | None], bins: int = BINS) -> list[float] | None:
+    """Quantile bin edges of ``values`` (None when they take at most ``bins`` values,
+    which are then grouped by value)."""
+    v = np.asarray([x for x in values if x is not None], dtype=float)
+    if np.unique(v).size <= bins:
+        return None
+    return [float(e) for e in np.unique(np.quantile(v, np.linspace(0.0, 1.0, bins + 1)))]
+
+
+def group_of(value: Any, edges: list[float] | None) -> str:
+    """A case's group in a split: its value, or its bin ``[low, high)`` (the last one
+    closed) between ``edges``."""
+    if edges is None:
+        return str(value)
+    i = int(np.clip(np.searchsorted(edges, float(value), side="right") - 1, 0,
+                    len(edges) - 2))
+    close = "]" if i == len(edges) - 2 else ")"
+    return f"[{edges[i]:.4g}, {edges[i + 1]:.4g}{close}"
+
+
+def finite(x: float) -> float | None:
+    """``x`` if it is a finite number, else None (JSON's null)."""
+    return x if isinstance(x, (int, float)) and math.isfinite(x) else None
+
+
+def roc_points(pos: np.ndarray, neg: np.ndarray) -> dict:
+    """At most 200 points of the ROC curve of the finite scores."""
+    pos, neg = pos[np.isfinite(pos)], neg[np.isfinite(neg)]
+    if not pos.size or not neg.size:
+        return {"fpr": [], "tpr": []}
+    fpr, tpr, _t = roc_curve(pos, neg)
+    keep = np.unique(np.linspace(0, fpr.size - 1, min(fpr.size, 200)).astype(int))
+    return {"fpr": fpr[keep].tolist(), "tpr": tpr[keep].tolist()}
+
+
+@dataclass
+class _Evaluation:
+    """One detector over the evaluation split: the faulty and healthy windows' scores,
+    delays, false alarms, NAB's cases, the faulty scores of each split's groups."""
+
+    pos: list = field(default_factory=list)
+    neg: list = field(default_factory=list)
+    delays: list = field(default_factory=list)
+    delays_rev: list = field(default_factory=list)
+    missed: int = 0
+    fa_events: int = 0
+    healthy_windows: int = 0
+    nab_cases: list = field(default_factory=list)
+    groups: dict = field(default_factory=dict)
+    rows: list = field(default_factory=list)
+
+
+def build_report(cases: list[CaseScore], detectors: list[str], proto: Protocol) -> dict:
+    """The report record of ``detectors`` over ``cases`` (see the module)."""
+    fs = float(cases[0].row["sample_rate_hz"])
+    det_reports, per_case_rows, errors = {}, [], []
+    evaluated = [c.row for c in cases if c.split == "evaluation"]
+    edges = {k: bin_edges([r.get(k) for r in evaluated]) for k in CONTINUOUS}
+    for name in detectors:
+        ok = [c for c in cases if "error" not in c.result.get(name, {"error": "missing"})]
+        errors += [c.result[name]["error"] for c in cases if "error" in c.result.get(name, {})]
+        calib = [c for c in ok if c.split == "calibration"]
+        evalc = [c for c in ok if c.split == "evaluation"]
+        uses_alarms = bool(ok) and ok[0].result[name]["alarms"] is not None
+        threshold = None
+        if not uses_alarms:
+            healthy = np.concatenate([np.asarray(c.result[name]["scores"])[c.labels == HEALTHY]
+                                      for c in calib] or [np.zeros(0)])
+            healthy = healthy[np.isfinite(healthy)]
+            if healthy.size == 0:
+                errors.append(f"detector {name}: no healthy calibration window with a finite "
+                              "score; not scored")
+                continue
+            threshold = calibrate_threshold(healthy, proto.hop_s, proto.false_alarms_per_hour)
+        ev = _evaluate(name, evalc, threshold, fs, proto, edges)
+        per_case_rows += ev.rows
+        det_reports[name] = _summary(name, ev, evalc, len(calib), uses_alarms, threshold,
+                                     proto, edges)
+    return {"protocol": asdict(proto), "protocol_text": proto.lines(),
+            "detectors": det_reports, "cases": per_case_rows, "errors": errors,
+            "sample_rate_hz": fs, "auc_by_bin_edges": {k: v for k, v in edges.items() if v}}
+
+
+def _alarms(c: CaseScore, name: str, threshold: float | None) -> np.ndarray:
+    """A case's alarms: the detector's own, or its scores against the threshold."""
+    r = c.result[name]
+    if r["alarms"] is not None:
+        return np.asarray(r["alarms"], dtype=bool)
+    s = np.asarray(r["scores"], dtype=float)
+    return np.nan_to_num(s, nan=-np.inf) >= threshold
+
+
+def _evaluate(name: str, evalc: list[CaseScore], threshold: float | None, fs: float,
+              proto: Protocol, edges: dict) -> _Evaluation:
+    """Every evaluation case of one detector: its row, and what the summary adds up."""
+    ev = _Evaluation()
+    for c in evalc:
+        s = np.asarray(c.result[name]["scores"], dtype=float)
+        al = _alarms(c, name, threshold)
+        fa = false_alarm_events(al, c.labels)
+        ev.fa_events += fa
+        ev.healthy_windows += int(np.sum(c.labels == HEALTHY))
+        p_s = s[c.labels == FAULTY]
+        ev.pos.append(p_s)
+        ev.neg.append(s[c.labels == HEALTHY])
+        row = {"case_id": c.row["case_id"], "detector": name, "split": c.split,
+               "severity": fault_severity(c.row), "friction_model": c.row.get("friction_model"),
+               "breakage_shape": c.row.get("breakage_shape"),
+               "speed_rpm": c.row.get("speed_rpm"),
+               "sensor_noise_ms2": c.row.get("sensor_noise_ms2"),
+               "onset_s": None if c.onset is None else c.onset / fs,
+               "false_alarm_events": fa, "healthy_windows": int(np.sum(c.labels == HEALTHY)),
+               "faulty_windows": int(np.sum(c.labels == FAULTY)),
+               "threshold": threshold, "detected": None, "delay_s": None,
+               "delay_revs": None, "minimum_delay_s": None}
+        det_t = [c.ends[i] / fs for i in alarm_events(al)]
+        if c.onset is not None:
+            _delay(row, ev, c, al, fs)
+            # NAB: detections are alarm onsets at the end of their window
+            ev.nab_cases.append((det_t, [(c.onset / fs, c.onset / fs + proto.nab_window_s)]))
+        else:
+            ev.nab_cases.append((det_t, []))
+        for key in SPLITS:
+            g = ev.groups.setdefault(key, {})
+            if c.onset is None:
+                continue            # a healthy case's windows join every group's negatives
+            g.setdefault(group_of(row[key], edges.get(key)), []).append(p_s)
+        ev.rows.append(row)
+    return ev
+
+
+def _delay(row: dict, ev: _Evaluation, c: CaseScore, al: np.ndarray, fs: float) -> None:
+    """A faulty case's detection delay into its row (in s and shaft turns), or a miss."""
+    assert c.onset is not None
+    d = detection_delay(c.starts, c.ends, al, c.onset)
+    shaft_hz = float(c.row.get("speed_rpm", 1500.0)) / 60.0
+    row["minimum_delay_s"] = d.minimum_seconds(fs)
+    sec = d.seconds(fs)
+    row["detected"] = sec is not None
+    if sec is None:
+        ev.missed += 1
+    else:
+        ev.delays.append(sec)
+        ev.delays_rev.append(sec * shaft_hz)
+        row["delay_s"], row["delay_revs"] = sec, sec * shaft_hz
+
+
+def _summary(name: str, ev: _Evaluation, evalc: list[CaseScore], n_calib: int,
+             uses_alarms: bool, threshold: float | None, proto: Protocol,
+             edges: dict) -> dict:
+    """One detector's entry of the report from its evaluation."""
+    all_pos = np.concatenate(ev.pos) if ev.pos else np.zeros(0)
+    all_neg = np.concatenate(ev.neg) if ev.neg else np.zeros(0)
+    a = auc(all_pos[np.isfinite(all_pos)], all_neg[np.isfinite(all_neg)]) \
+        if not uses_alarms else auc(all_pos, all_neg)
+    hours = ev.healthy_windows * proto.hop_s / 3600.0
+    lo, hi = poisson_interval(ev.fa_events, hours)
+    return {
+        "kind": "alarms" if uses_alarms else "scores (threshold calibrated)",
+        "threshold": threshold, "evaluation_cases": len(evalc), "calibration_cases": n_calib,
+        "auc": finite(a),
+        "auc_standard_error": finite(auc_standard_error(a, all_pos.size, all_neg.size))
+        if math.isfinite(a) and all_pos.size and all_neg.size else None,
+        "auc_by": _auc_by(ev.groups, all_neg, edges),
+        "delay_median_s": finite(float(np.median(ev.delays))) if ev.delays else None,
+        "delay_p90_s": finite(float(np.percentile(ev.delays, 90))) if ev.delays else None,
+        "delay_median_revs": finite(float(np.median(ev.delays_rev))) if ev.delays_rev
+        else None,
+        "missed": ev.missed, "faulty_cases": sum(1 for c in evalc if c.onset is not None),
+        "false_alarm_events": ev.fa_events, "healthy_hours": hours,
+        "false_alarms_per_hour": finite(ev.fa_events / hours) if hours > 0 else None,
+        "false_alarms_per_hour_95ci": [finite(lo), finite(hi)],
+        "nab": {p: finite(nab_score(ev.nab_cases, p)) for p in NAB_PROFILES},
+        "roc": roc_points(all_pos, all_neg),
+        "false_alarms_against_threshold": _fa_curve(name, evalc, all_neg, hours)
+        if not uses_alarms else {"threshold": [], "per_hour": []},
+        "roc_by_severity": {val: roc_points(np.concatenate(pl) if pl else np.zeros(0),
+                                            all_neg)
+                            for val, pl in sorted(ev.groups.get("severity", {}).items())},
+    }
+
+
+def _auc_by(groups: dict, all_neg: np.ndarray, edges: dict) -> dict:
+    """The AUC of each group of each split (its faulty windows against every healthy one),
+    the groups in the order of their values (or bins)."""
+    neg = all_neg[np.isfinite(all_neg)]
+    by: dict[str, dict] = {}
+    for key, g in groups.items():
+        by[key] = {}
+        order = sorted(g, key=lambda v: float(v.strip("[").split(",")[0])
+                       if edges.get(key) else v)
+        for val in order:
+            pv = np.concatenate(g[val]) if g[val] else np.zeros(0)
+            by[key][val] = finite(auc(pv[np.isfinite(pv)], neg))
+    return by
+
+
+def _fa_curve(name: str, evalc: list[CaseScore], all_neg: np.ndarray, hours: float) -> dict:
+    """False-alarm events per hour against the threshold (26 thresholds from the median
+    to the maximum healthy score)."""
+    curve: dict[str, list] = {"threshold": [], "per_hour": []}
+    if hours <= 0 or not all_neg.size:
+        return curve
+    finite_neg = all_neg[np.isfinite(all_neg)]
+    for t in np.unique(np.quantile(finite_neg, np.linspace(0.5, 1.0, 26))):
+        ev = sum(false_alarm_events(np.nan_to_num(np.asarray(c.result[name]["scores"],
+                                                            dtype=float), nan=-np.inf) >= t,
+                                    c.labels)
+                 for c in evalc)
+        curve["threshold"].append(float(t))
+        curve["per_hour"].append(ev / hours)
+    return curve
