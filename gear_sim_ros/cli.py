@@ -468,7 +468,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "Gear Tooth Defects').")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (help_, _module) in NODE_COMMANDS.items():
-        sub.add_parser(name, help=help_ + " (gear-sim %s --help)" % name, add_help=False)
+        sub.add_parser(name, help=f"{help_} (gear-sim {name} --help)", add_help=False)
     for name, (help_, build, _) in COMMANDS.items():
         build(sub.add_parser(name, help=help_, description=help_))
     args = parser.parse_args(argv)

@@ -24,7 +24,7 @@ class ParameterError(GearSimError, ValueError):
 
 
     @classmethod
-    def from_reason(cls, reason: str) -> "ParameterError":
+    def from_reason(cls, reason: str) -> ParameterError:
         """From a complete "name = value is not allowed: ..." sentence."""
         e = cls.__new__(cls)
         Exception.__init__(e, reason)

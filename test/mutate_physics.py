@@ -224,7 +224,7 @@ class Snapshot:
         return self.dir / "tests" / "test"
 
     @classmethod
-    def take(cls, source: Path) -> "Snapshot":
+    def take(cls, source: Path) -> Snapshot:
         snap = cls(Path(tempfile.mkdtemp(prefix="gear-mutation-src-")))
         shutil.copytree(source / "gear_sim_ros", snap.package, ignore=_IGNORE)
         shutil.copytree(source / "config", snap.config, ignore=_IGNORE)

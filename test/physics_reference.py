@@ -57,7 +57,7 @@ class RefGeometry:
     m2: float
 
     @classmethod
-    def from_inputs(cls, g) -> "RefGeometry":
+    def from_inputs(cls, g) -> RefGeometry:
         """Only the Table 1 *inputs* of a package geometry (nothing derived)."""
         return cls(int(g.teeth_pinion), int(g.teeth_gear), float(g.normal_module),
                    float(g.normal_pressure_angle), float(g.helix_angle),
@@ -284,12 +284,12 @@ def friction_coefficients(g: RefGeometry, s, w1, *, mu=None, normal_load=None,
               / math.sin(g.beta_b))
     w_load = None if normal_load is None else normal_load / L
     tot = np.zeros(4)
-    for a, b in zip(lo, hi):
+    for a, b in zip(lo, hi, strict=True):
         a, b = max(a, 0.0), min(b, g.path)
         if b <= a:
             continue
         cuts = [a, b] if not (a < g.pitch_x < b) else [a, g.pitch_x, b]
-        for u, v in zip(cuts[:-1], cuts[1:]):
+        for u, v in zip(cuts[:-1], cuts[1:], strict=False):
             edges = np.linspace(u, v, pieces + 1)
             mid, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * np.diff(edges)
             x = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
@@ -335,7 +335,7 @@ class RefModel:
     k_mean: float
 
     @classmethod
-    def from_config(cls, params, cond, severity=None) -> "RefModel":
+    def from_config(cls, params, cond, severity=None) -> RefModel:
         g = RefGeometry.from_inputs(params.geometry)
         severity = cond.severity if severity is None else severity
         ip_d, ig_d = g.disc_inertias()

@@ -190,7 +190,7 @@ def command_cases() -> list[tuple[str, object, str]]:
     for name, p in parsers().items():
         base, prog = BASE[name], f"gear-sim {name}"
 
-        def add(what: str, argv: object) -> None:
+        def add(what: str, argv: object, name: str = name, prog: str = prog) -> None:
             cases.append((f"{name}-{what}", argv, prog))
         for action in p._actions:
             if isinstance(action, argparse._HelpAction):
@@ -360,7 +360,7 @@ def outcomes(valid, tmp_path_factory):
     base = tmp_path_factory.mktemp("bad")
     with ThreadPoolExecutor(max_workers=2) as pool:
         futures = {cid: pool.submit(run_case, c, valid, base / f"c{i:03d}")
-                   for i, (cid, c) in enumerate(zip(IDS, CASES))}
+                   for i, (cid, c) in enumerate(zip(IDS, CASES, strict=True))}
     return {cid: f.result() for cid, f in futures.items()}
 
 

@@ -167,7 +167,7 @@ def gap_analysis(tmp_path_factory):
     r = gear_sim("analyze", d / "gaps.mcap", "--out", d / "a", cwd=d)
     assert r.returncode == 0, r.stderr
     summary = json.loads((d / "a" / "summary.json").read_text())
-    rows = list(csv.DictReader(open(d / "a" / "indicators.csv")))
+    rows = list(csv.DictReader((d / "a" / "indicators.csv").read_text().splitlines()))
     return fs, r.stdout, summary, rows
 
 
@@ -193,7 +193,7 @@ def test_analyze_segments_cover_exactly_the_samples_present(gap_analysis):
     assert [g["samples"] for g in s["segments"]] == [b - a for a, b in expected]
     assert sum(g["samples"] for g in s["segments"]) == present
     # segments and gaps tile the stream, in order
-    for before, gap, after in zip(s["segments"], s["gaps"], s["segments"][1:]):
+    for before, gap, after in zip(s["segments"], s["gaps"], s["segments"][1:], strict=False):
         assert before["t_end_s"] == gap["t_start_s"] and gap["t_end_s"] == after["t_start_s"]
 
 

@@ -216,7 +216,7 @@ def test_manifest_has_a_row_per_case_with_its_labels_and_checksums(reference, sp
     rows = manifest(reference)
     assert [r["case"] for r in rows] == list(range(6))
     assert (reference / "spec.yaml").read_text() == spec_file.read_text()
-    for r, srow in zip(rows, spec.rows):
+    for r, srow in zip(rows, spec.rows, strict=True):
         assert r["status"] == "ok" and r["error"] == ""
         assert r["row_hash"] == D.row_hash(srow) and r["case_id"] == D.case_id(srow)
         assert r["file"] == f"{r['case_id']}.mcap"
@@ -631,8 +631,8 @@ print(json.dumps({{"rc": rc, "err": err.getvalue(), "files": sorted(os.listdir("
 """)
     assert got["rc"] == 3, got["err"]
     assert "failed" in got["status"] and "ok" in got["status"], got["errors"]
-    assert all("No space left on device" in e for e, s in zip(got["errors"], got["status"])
-               if s == "failed")
+    assert all("No space left on device" in e
+               for e, s in zip(got["errors"], got["status"], strict=True) if s == "failed")
     assert not [f for f in got["files"] if f.endswith(".part")] and got["bad"] == []
     cases = {f.split(".")[0] for f in got["files"] if f.startswith("case-")}
     assert cases == set(got["ok"])
@@ -652,7 +652,8 @@ def test_an_existing_dask_scheduler_and_worker_on_localhost(spec_file, reference
     dask = Path(sys.executable).parent / "dask"
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    logs = [open(tmp_path / n, "w") for n in ("scheduler.log", "worker.log")]
+    logs = [open(tmp_path / n, "w")  # noqa: SIM115 (closed in the finally below)
+            for n in ("scheduler.log", "worker.log")]
     # every server on loopback: without --dashboard-address, their plain HTTP servers
     # (health, metrics) would listen on every interface
     local = ["--host", "127.0.0.1", "--no-dashboard", "--dashboard-address", "127.0.0.1:0"]
@@ -706,10 +707,10 @@ def test_the_engine_maps_in_this_process_with_errors_as_outcomes():
         Engine(-2)
 
 
-def test_the_readme_example_spec_is_valid_and_gives_what_it_says():
-    text = (ROOT / "README.md").read_text().split("\n## Datasets\n", 1)[1]
+def test_the_docs_example_spec_is_valid_and_gives_what_it_says():
+    text = (ROOT / "docs" / "guide" / "datasets.md").read_text()
     block = text.split("```yaml\n", 1)[1].split("```", 1)[0]
-    spec = D.parse_spec(yaml.safe_load(block), "README")
+    spec = D.parse_spec(yaml.safe_load(block), "docs/guide/datasets.md")
     assert len(spec) == 24 and spec.rows[0]["duration_s"] == 20.0
     onsets = [[k / 51200 for k, ch in r["changes"] if "severity" in ch] for r in spec.rows]
     onsets = [t[0] for t in onsets if t]

@@ -22,7 +22,7 @@ def test_derived_quantities_match_table_1(geom):
 
 
 def test_path_of_contact_lies_on_the_line_of_action(geom):
-    assert 0 < geom.rho1_start
+    assert geom.rho1_start > 0
     assert geom.rho1_start + geom.path_length < geom.line_of_action_length
     # the pitch point is inside the path: approach and recess both exist
     assert 0 < geom.pitch_point_x < geom.path_length

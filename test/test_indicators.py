@@ -62,7 +62,7 @@ def test_window_too_short_is_rejected_with_its_minimum():
     eng = IndicatorEngine(GEAR)
     with pytest.raises(ValueError, match=r"needs at least 0\.400 s"):
         eng.compute(np.zeros((1, int(0.3 * FS))), FS, 25.0)
-    assert MIN_SIDEBAND_BINS / 25.0 == pytest.approx(0.4)
+    assert pytest.approx(0.4) == MIN_SIDEBAND_BINS / 25.0
 
 
 def test_gaussian_noise_moments():

@@ -116,7 +116,7 @@ def line_length(geom, X):
     """Physics notes' three-piece l(X) (eps_beta >= eps_alpha here)."""
     pbt, ea, eb = geom.base_pitch, geom.eps_alpha, geom.eps_beta
     sb = math.sin(geom.base_helix_angle)
-    return np.select([X <= 0, X < ea * pbt, X < eb * pbt, X < (ea + eb) * pbt],
+    return np.select([X <= 0, ea * pbt > X, eb * pbt > X, (ea + eb) * pbt > X],
                      [0.0 * X, X / sb, ea * pbt / sb + 0 * X, ((ea + eb) * pbt - X) / sb],
                      0.0 * X)
 
@@ -214,7 +214,7 @@ def test_tip_loss_sits_at_the_recess_end_and_loses_its_area(geom, severity):
                                      breakage_shape="tip")
     X = lead_positions(geom, 0)
     # nothing is lost until the tooth's leading end passes the cut (the approach side)
-    assert np.all(np.abs(healthy - broken)[X <= xc] < 1e-15)
+    assert np.all(np.abs(healthy - broken)[xc >= X] < 1e-15)
     dx = geom.base_pitch / PER_MESH
     span_area = geom.line_span * (geom.path_length - xc)
     lost_area = np.sum(healthy - broken) * dx * math.sin(geom.base_helix_angle)

@@ -48,22 +48,26 @@ COPY_IGNORE = shutil.ignore_patterns(".git", ".venv", "build", "install", "log",
                                      ".pytest_cache", "*.egg-info", "*.mcap", "study_out",
                                      "analysis_out", "demo_report")
 VIBRATION = "/gearbox/vibration"
-#: columns of the vibration table (see README, "Nodes and topics")
+#: columns of the vibration table (docs: the topic reference)
 VIBRATION_COLUMNS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z",
                      "pinion_angle", "gear_angle")
 TIMEOUT = 300          # generous: the machine may be three times slower and busy
 
 
 def readme_test_command():
+    """The README's test command: the bash block after "The tests" (lines joined by
+    backslash continuations, as the shell runs them)."""
     text = (ROOT / "README.md").read_text()
-    block = re.search(r"# the tests.*?\n(.*?)\n```", text, re.S)
+    block = re.search(r"^The tests \(.*?```bash\n(.*?)\n```", text, re.S | re.M)
     assert block, "README has no tests quick-start block"
     return block.group(1).strip()
 
 
 def test_ci_runs_the_readme_test_command():
-    ci = (ROOT / ".ci" / "run").read_text().splitlines()
-    assert readme_test_command() in ci
+    ci = (ROOT / ".ci" / "run").read_text()
+    command = readme_test_command()
+    assert command in ci.splitlines() or "\n" + command + "\n" in ci + "\n", command
+    assert "pytest" in command and "mkdocs build --strict" in command
 
 
 def test_ament_layout():
@@ -363,7 +367,7 @@ def build(kind: str, factory) -> Install:
             note = ("pip install . used build isolation (it downloads setuptools and wheel): "
                     "this environment has no 'wheel' and setuptools < 70.1 cannot build a "
                     "wheel without it")
-            warnings.warn(note)
+            warnings.warn(note, stacklevel=2)
         r = subprocess.run(args, cwd=base, env=env, capture_output=True, text=True,
                            timeout=TIMEOUT)
         assert r.returncode == 0, r.stdout[-5000:] + r.stderr[-5000:]
@@ -549,7 +553,7 @@ def test_analyze_a_recording(installed, tmp_path, recording):
     out = tmp_path / "report"
     installed.run(tmp_path, "analyze", str(path), "--out", str(out),
                   expect=("gear_sim_ros.apps.reports.analyze", "gear_sim_ros.recording.reader"))
-    rows = list(csv.DictReader(open(out / "indicators.csv")))
+    rows = list(csv.DictReader((out / "indicators.csv").read_text().splitlines()))
     assert len(rows) >= 3                   # 3 s, 1 s windows every 0.5 s
     for f in ("spectrum.png", "spectrogram.png", "trends.png"):
         assert (out / f).stat().st_size > 0, f

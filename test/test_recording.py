@@ -128,8 +128,8 @@ def test_offline_analysis_gives_the_live_values(recording, tmp_path):
     assert r.returncode == 0, r.stderr
     for f in ("indicators.csv", "spectrum.png", "spectrogram.png", "trends.png"):
         assert (tmp_path / "a" / f).stat().st_size > 500
-    offline = {round(float(row["t_start_s"]), 6): row
-               for row in csv.DictReader(open(tmp_path / "a" / "indicators.csv"))}
+    table = (tmp_path / "a" / "indicators.csv").read_text().splitlines()
+    offline = {round(float(row["t_start_s"]), 6): row for row in csv.DictReader(table)}
     live = [read_columns(m) for *_x, m in iter_messages(recording, ["/gearbox/indicators"])]
     assert len(live) >= 100 and len(offline) >= len(live)
     for row in live:
@@ -319,9 +319,9 @@ def test_a_recording_made_with_other_gears_analyses_at_its_own_frequencies(tmp_p
     r = gear_sim("analyze", str(out), "--out", str(tmp_path / "a"))
     assert r.returncode == 0, r.stderr
     import json
-    summary = json.load(open(tmp_path / "a" / "summary.json"))
+    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
     assert (summary["teeth_pinion"], summary["teeth_gear"]) == (40, 31)
-    rows = list(csv.DictReader(open(tmp_path / "a" / "indicators.csv")))
+    rows = list(csv.DictReader((tmp_path / "a" / "indicators.csv").read_text().splitlines()))
     # an independent reading of the first window: Hann spectrum, line near 40 f_r
     x = np.concatenate([read_columns(m)["pinion_y"].astype(float)
                         for *_x, m in iter_messages(out, ["/gearbox/vibration"])])

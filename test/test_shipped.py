@@ -212,7 +212,7 @@ def param_dump(node_name: str, timeout: float = 60.0) -> dict:
         names = sorted(call(client.list_parameters()).result.names)
         values = call(client.get_parameters(names)).values
         dump: dict = {}
-        for name, v in zip(names, values):
+        for name, v in zip(names, values, strict=True):
             d = dump
             *groups, key = name.split(".")
             for g in groups:

@@ -234,9 +234,9 @@ def test_bearing_damping_is_per_direction(params):
     assert p.bearing_damping_ratio_pinion == zp          # lists are stored as tuples
     P = parameter_vector(p, Condition(), 4.9e8)
     mp, mg = params.geometry.mass_pinion, params.geometry.mass_gear
-    for i, (ik, ic) in enumerate(((K.P_KX1, K.P_CX1), (K.P_KY1, K.P_CY1), (K.P_KZ1, K.P_CZ1))):
+    for i, (_ik, ic) in enumerate(((K.P_KX1, K.P_CX1), (K.P_KY1, K.P_CY1), (K.P_KZ1, K.P_CZ1))):
         assert P[ic] == pytest.approx(2 * zp[i] * math.sqrt(kp[i] * mp), rel=1e-12)
-    for i, (ik, ic) in enumerate(((K.P_KX2, K.P_CX2), (K.P_KY2, K.P_CY2), (K.P_KZ2, K.P_CZ2))):
+    for i, (_ik, ic) in enumerate(((K.P_KX2, K.P_CX2), (K.P_KY2, K.P_CY2), (K.P_KZ2, K.P_CZ2))):
         assert P[ic] == pytest.approx(2 * zg[i] * math.sqrt(kg[i] * mg), rel=1e-12)
     # without friction the x (OLOA) bearings are single oscillators:
     # f = sqrt(k/m) sqrt(1 - zeta^2) / (2 pi), each with its own zeta

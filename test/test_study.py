@@ -30,7 +30,7 @@ def test_study_writes_every_figure_and_table(study):
 
 def test_study_table_holds_every_case_and_physical_values(study):
     out, summary, _ = study
-    rows = list(csv.DictReader(open(out / "study_table.csv")))
+    rows = list(csv.DictReader((out / "study_table.csv").read_text().splitlines()))
     assert len(rows) == 3 * 3 * 6 * 3          # friction x severity x channel x harmonic
     for r in rows:
         mesh, lo, up = float(r["mesh_line"]), float(r["lower_sideband"]), float(r["upper_sideband"])
@@ -42,14 +42,14 @@ def test_study_table_holds_every_case_and_physical_values(study):
             assert max(lo, up) < 1e-5 * mesh    # no sidebands without a fault
         else:
             assert min(lo, up) > 0
-    data = json.load(open(out / "study_table.json"))
+    data = json.loads((out / "study_table.json").read_text())
     assert data["operating_point"]["mesh_hz"] == pytest.approx(1450.0)
     assert data["operating_point"]["coulomb_mu_used"] > 0
 
 
 def test_conclusions_are_computed_not_asserted(study):
     out, summary, _ = study
-    c = json.load(open(out / "conclusions.json"))
+    c = json.loads((out / "conclusions.json").read_text())
     assert set(c) == {"first_sidebands_rise_with_severity", "sideband_energy_rises_with_severity",
                       "ehl_raises_3rd_harmonic_sidebands_over_50pct",
                       "friction_raises_mesh_harmonics"}
@@ -85,7 +85,7 @@ def test_study_checks_its_arguments_before_creating_the_folder(tmp_path, cfg, kw
 
 def test_study_reports_validity_modes_and_operating_range(study, cfg):
     out, summary, messages = study
-    data = json.load(open(out / "study_table.json"))
+    data = json.loads((out / "study_table.json").read_text())
     # the default point never loses contact
     assert set(data["contact_loss_samples"].values()) == {0}
     # the drive's speed loop is reported as such, not among the natural frequencies

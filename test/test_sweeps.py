@@ -17,7 +17,7 @@ from gear_sim_ros.parameters import BREAKAGE_SHAPES, FRICTION_MODELS
 
 def lines_of(mesh=(1.0, 0.5, 0.1), side=(0.0, 0.0, 0.0)):
     """(3 harmonics, lower / mesh / upper) with the same sideband on both sides."""
-    return np.array([[s, m, s] for m, s in zip(mesh, side)], dtype=float)
+    return np.array([[s, m, s] for m, s in zip(mesh, side, strict=True)], dtype=float)
 
 
 def series(fn, models=FRICTION_MODELS, severities=(0.0, 0.5, 1.0)):
@@ -140,7 +140,7 @@ def test_line_change_flags_above_one_percent_and_skips_what_is_not_a_line():
 
 def test_full_plan_sweeps_what_the_issue_asks(cfg):
     p = S.plan_sweeps(cfg)
-    assert S.SEVERITY_STEPS == pytest.approx([i / 10 for i in range(11)])
+    assert pytest.approx([i / 10 for i in range(11)]) == S.SEVERITY_STEPS
     cases = p.cases.values()
     for shape in BREAKAGE_SHAPES:
         for m in FRICTION_MODELS:
@@ -215,30 +215,30 @@ def test_quick_sweeps_write_every_file_and_one_row_per_claim_and_value(quick):
     n = len(plan.cases)
     assert sum(m.startswith("[") for m in messages) == n          # a line per case
     assert summary["run"]["cases"] == n and not summary["failed"]
-    rows = list(csv.DictReader(open(out / "sweep_cases.csv")))
+    rows = list(csv.DictReader((out / "sweep_cases.csv").read_text().splitlines()))
     assert len(rows) == n * 6 * 3
     assert {r["breakage_shape"] for r in rows} == set(BREAKAGE_SHAPES)
-    claims = list(csv.DictReader(open(out / "claim_map.csv")))
+    claims = list(csv.DictReader((out / "claim_map.csv").read_text().splitlines()))
     assert len(claims) == len(C.CLAIMS) * len(plan.cells)
     assert {(r["claim"], r["parameter"], r["label"]) for r in claims} == \
         {(c.name, cell.parameter, cell.label) for c in C.CLAIMS for cell in plan.cells}
     assert {r["holds"] for r in claims} <= {"True", "False"}
     md = (out / "claim_map.md").read_text().splitlines()
     assert len(md) == 2 + len(plan.cells) and all(c.text in md[0] for c in C.CLAIMS)
-    conv = list(csv.DictReader(open(out / "convergence.csv")))
+    conv = list(csv.DictReader((out / "convergence.csv").read_text().splitlines()))
     assert len(conv) == 18 and {r["fine_substeps"] for r in conv} == {"8"}
     # the claims at both extremes judged again on the cases with the step halved
     verdicts = summary["convergence_verdicts"]
     assert {(v["parameter"], v["claim"]) for v in verdicts} == \
         {(p, c) for p in ("bearing_stiffness_n_per_m", "speed_rpm") for c in C.CLAIM_NAMES}
     assert all(isinstance(v["holds_step_halved"], bool) for v in verdicts)
-    data = json.load(open(out / "sweeps.json"))
+    data = json.loads((out / "sweeps.json").read_text())
     assert set(data["claims"]) == set(C.CLAIM_NAMES)
     assert set(data["hertz_pressure_gpa_by_load_nm"]) == {"20", "100"}
     lo, hi = data["hertz_pressure_gpa_by_load_nm"]["20"]
     assert 0.2 < lo < hi < 0.35                                  # the README's 0.27-0.29
     assert len(data["cases"]) == n
-    by_shape = list(csv.DictReader(open(out / "claim_map_by_shape.csv")))
+    by_shape = list(csv.DictReader((out / "claim_map_by_shape.csv").read_text().splitlines()))
     assert len(by_shape) == len(C.CLAIMS) * len(BREAKAGE_SHAPES) * 2   # 50 and 100 %
 
 

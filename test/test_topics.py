@@ -48,7 +48,7 @@ def test_names_types_and_qos_are_sound():
         assert t.qos.durability in ("volatile", "transient_local")
         assert t.qos.depth >= 1
     # flow control is lossless only if the window fits the queues
-    assert T.FLOW_WINDOW < T.VIBRATION.qos.depth
+    assert T.VIBRATION.qos.depth > T.FLOW_WINDOW
 
 
 def test_the_condition_topics_columns_are_what_the_simulator_writes(cfg):

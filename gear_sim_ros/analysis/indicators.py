@@ -123,7 +123,7 @@ def _orders_removed(avg: np.ndarray, keep_mask: np.ndarray,
 
 
 def tsa_metrics(avg: np.ndarray, z1: int, n_harmonics: int = 3,
-                history: "NA4History | None" = None) -> dict:
+                history: NA4History | None = None) -> dict:
     """FM0, FM4, M6A, M8A, NA4, energy ratio of a TSA (..., points_per_rev)."""
     n = avg.shape[-1]
     orders = np.arange(n // 2 + 1)

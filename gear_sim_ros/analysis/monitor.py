@@ -222,11 +222,7 @@ class WindowedMonitor:
         nch = len(self.channels)
         x = self._buf[:nch, a:b]
         angle = self._buf[nch, a:b] if have_angle else None
-        shaft_hz: float | None
-        if angle is not None:
-            shaft_hz = shaft_rate_hz(angle, fs)
-        else:
-            shaft_hz = self.shaft_hz
+        shaft_hz = shaft_rate_hz(angle, fs) if angle is not None else self.shaft_hz
         if shaft_hz is None:
             raise ValueError("no shaft speed: the stream has no pinion_angle column and no "
                              "speed was given")

@@ -89,13 +89,14 @@ class Recording:
         # stamps are integer ns: rounding there drops float noise (1.2000000000000002)
         return [{"t_start_s": round(t0, 9), "t_end_s": round(t0 + x.size / fs, 9),
                  "samples": int(x.size), "blocks": n}
-                for (t0, x), n in zip(self.runs, self.run_blocks)]
+                for (t0, x), n in zip(self.runs, self.run_blocks, strict=True)]
 
     def gap_rows(self) -> list[dict]:
         """What lies between the stretches: ``{t_start_s, t_end_s, missing_samples}``."""
         seg = self.segments()
-        return [{"t_start_s": a["t_end_s"], "t_end_s": b["t_start_s"],
-                 "missing_samples": int(n)} for a, b, (_s, n) in zip(seg, seg[1:], self.gaps)]
+        # between consecutive stretches: one gap fewer than stretches
+        return [{"t_start_s": a["t_end_s"], "t_end_s": b["t_start_s"], "missing_samples": int(n)}
+                for a, b, (_s, n) in zip(seg, seg[1:], self.gaps, strict=False)]
 
 
 def read_header(path: str | os.PathLike[str], teeth: tuple[int, int] | None) -> Header:

@@ -19,13 +19,14 @@ Run: ``gear-sim bench`` (or ``python -m gear_sim_ros.apps.bench``).
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import numpy as np
 
 from .. import topics as T
 from ..analysis.spectrum import line_amplitudes, synchronous_length
-from ..config import load_config
+from ..config import SimConfig, load_config
 from ..physics import kernel as K
 from ..physics.friction import FRICTION_MODELS
 from ..physics.simulator import ACC_COLUMNS, GearboxSimulator, SimBlock
@@ -53,7 +54,7 @@ def _scipy_rtf(sim: GearboxSimulator, seconds: float, method: str,
     dy = np.empty(20)
     rhs = K._rhs if compiled else K._rhs.py_func
 
-    def fun(t, y):
+    def fun(t: float, y: np.ndarray) -> np.ndarray:
         frac = (omega * t / (2 * math.pi)) % 1.0
         rhs(y, dy, frac, P, table, n_tab)
         return dy.copy()
@@ -70,7 +71,8 @@ def _scipy_rtf(sim: GearboxSimulator, seconds: float, method: str,
     return seconds / wall, sol.nfev
 
 
-def convergence(cfg, settle_s: float = 0.5, coarse: int = 4, fine: int = 8):
+def convergence(cfg: SimConfig, settle_s: float = 0.5, coarse: int = 4,
+                fine: int = 8) -> list[tuple[str, float, float, str, np.intp, str, float]]:
     """Max relative change of the line amplitudes when the step is halved, per case."""
     fs = cfg.params.sample_rate
     g = cfg.params.geometry
@@ -102,7 +104,7 @@ def convergence(cfg, settle_s: float = 0.5, coarse: int = 4, fine: int = 8):
     return rows
 
 
-def fast_path_table(cfg, case_s: float = 20.0) -> list:
+def fast_path_table(cfg: SimConfig, case_s: float = 20.0) -> list:
     """Both paths side by side on cases of ``case_s`` from the start (the static
     equilibrium, as a dataset case starts): wall time of each, the ratio, where the
     fast path took over, and how far its mesh lines and first sidebands (last second,
@@ -157,8 +159,8 @@ def fast_path_table(cfg, case_s: float = 20.0) -> list:
     return rows
 
 
-def run_benchmark(config=None, seconds: float = 10.0, scipy_seconds: float = 0.01,
-                  quick: bool = False):
+def run_benchmark(config: str | os.PathLike[str] | None = None, seconds: float = 10.0,
+                  scipy_seconds: float = 0.01, quick: bool = False) -> None:
     cfg = load_config(config)
     if quick:
         seconds, scipy_seconds = min(seconds, 1.5), min(scipy_seconds, 0.002)
@@ -216,7 +218,7 @@ def run_benchmark(config=None, seconds: float = 10.0, scipy_seconds: float = 0.0
           f"{'met' if worst < 0.01 else 'NOT met'}")
 
 
-def run_node_benchmark(seconds: float = 20.0):
+def run_node_benchmark(seconds: float = 20.0) -> None:
     """CPU share of a simulator node process at real_time_factor 1 (target < 25 %)."""
     import os
     import signal
@@ -228,6 +230,7 @@ def run_node_benchmark(seconds: float = 20.0):
     p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "simulator"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True)
     # wait for start-up (imports, numba cache load), then measure a steady interval
+    assert p.stderr is not None                 # stderr=PIPE
     line = p.stderr.readline()
     t0 = time.monotonic()
     cpu0 = _proc_cpu(p.pid)
@@ -240,6 +243,7 @@ def run_node_benchmark(seconds: float = 20.0):
     cfg = load_config()
     per_s = cfg.params.sample_rate / 512
     tight, paced = _bare_block_s(paced_s=min(seconds, 10.0))
+    assert paced is not None                    # measured: paced_s > 0
     bare, bare_tight = paced * per_s, tight * per_s
     print(f"  node process CPU           : {share * 100:6.1f} % of one core  (target < 25 %)"
           f" -> {'met' if share < 0.25 else 'NOT met'}")
@@ -263,7 +267,7 @@ def _proc_cpu(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / tick
 
 
-def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20):
+def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20) -> None:
     """Time to process one window of six channels, against the window's duration."""
     from ..analysis.indicators import GearSpec, IndicatorEngine
     cfg = load_config()
@@ -291,7 +295,7 @@ def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20):
           f"(target <= 3 -> {'met' if per / fft <= 3 else 'NOT met'})")
 
 
-def run_recording_benchmark(seconds: float = 600.0, out: str | None = None):
+def run_recording_benchmark(seconds: float = 600.0, out: str | None = None) -> None:
     """The pipeline at real time for ``seconds``: blocks lost, and drift from the wall clock.
 
     Counts the vibration blocks in the recording against ``seconds * fs /
@@ -378,7 +382,7 @@ def _bare_block_s(block: int = 512, blocks: int = 600, paced_s: float = 0.0,
 def _parse_summary(stderr: str) -> dict:
     """The simulator's and the recorder's final lines, as numbers."""
     import re
-    out = {}
+    out: dict[str, float] = {}
     m = re.search(r"streamed (\d+) blocks \(([\d.]+) s\) in ([\d.]+) s of wall time: "
                   r"([\d.]+) x real time.*?process CPU ([\d.]+) %", stderr)
     if m:
@@ -390,7 +394,7 @@ def _parse_summary(stderr: str) -> dict:
     return out
 
 
-def run_overload_benchmark(seconds: float = 30.0):
+def run_overload_benchmark(seconds: float = 30.0) -> None:
     """The pipeline (simulator, diagnostics, recorder in one process) for ``seconds`` of
     stream: at 1 x on a quiet machine (its cost against the bare integration), at 1 x
     with two busy processes beside it, and at real_time_factor 3, 10 and 0.
@@ -412,6 +416,7 @@ def run_overload_benchmark(seconds: float = 30.0):
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     fs, block = 51200.0, 512
     tight, bare = _bare_block_s(block, paced_s=10.0)
+    assert bare is not None                     # measured: paced_s > 0
     print(f"pipeline for {seconds:g} s of stream, 512-sample blocks, 1 s windows every 0.5 s, "
           f"zstd; bare integration (RK4 x4) here: {bare * 1e6:.0f} us per block paced as at "
           f"1 x ({bare * fs / block * 100:.1f} % of a core), {tight * 1e6:.0f} us in a tight loop")

@@ -133,17 +133,17 @@ def print_dataset_benchmark(rec: dict, sim_s: float) -> None:
         started = f" (start-up {up:.1f} s + warm-up {warm:.1f} s, not counted)" if w else ""
         print(f"  {label:<46}: {sim_s / wall:7.1f} simulated s per wall s ({wall:.2f} s)"
               + started)
-    ratio = med(a[0] / b[0] for a, b in zip(runs[1], runs[2]))
+    ratio = med(a[0] / b[0] for a, b in zip(runs[1], runs[2], strict=True))
     print(f"  2 workers / 1 worker : {ratio:.2f} x (target >= 1.8 -> "
           f"{'met' if ratio >= 1.8 else 'NOT met'})")
 
     def ms(x: float) -> float:
         return 1000 * x / sim_s
     for w, label in ((1, "1 Dask worker "), (0, "this process  ")):
-        share = med(x[0] / t - 1 for x, t in zip(runs[w], loops))
-        over = med(x[0] - t for x, t in zip(runs[w], loops))
+        share = med(x[0] / t - 1 for x, t in zip(runs[w], loops, strict=True))
+        over = med(x[0] - t for x, t in zip(runs[w], loops, strict=True))
         inside = med(x[1] - x[2] for x in runs[w])
-        slower = med(x[2] - t for x, t in zip(runs[w], loops))
+        slower = med(x[2] - t for x, t in zip(runs[w], loops, strict=True))
         outside = med(x[0] - x[1] for x in runs[w])
         target = (" (target <= 30 % -> " + ("met" if share <= 0.3 else "NOT met") + ")") \
             if w else ""
@@ -156,7 +156,7 @@ def print_dataset_benchmark(rec: dict, sim_s: float) -> None:
     # the yardstick: the same cases integrated by RK4 throughout (the kernel as
     # it was before the fast path), so a faster kernel does not make the files look dear
     t_rk4 = med(rec["rk4_loops"])
-    share_rk4 = med(x[0] - t for x, t in zip(runs[1], loops)) / t_rk4
+    share_rk4 = med(x[0] - t for x, t in zip(runs[1], loops, strict=True)) / t_rk4
     print(f"  plain loop, RK4 throughout (no fast path)     : {sim_s / t_rk4:7.1f} simulated s "
           f"per wall s; overhead of 1 Dask worker against it: {100 * share_rk4:5.1f} % "
           f"(target <= 30 % -> {'met' if share_rk4 <= 0.3 else 'NOT met'})")

@@ -78,7 +78,7 @@ def sidebands_rise_with_severity(lines: Lines) -> ClaimResult:
     steps = 0
     for m in _models(lines):
         sev = _severities(lines, m)
-        for lo, hi in zip(sev, sev[1:]):
+        for lo, hi in zip(sev, sev[1:], strict=False):
             a, b = np.asarray(lines[(m, lo)], float), np.asarray(lines[(m, hi)], float)
             for h in range(3):
                 for side in (0, 2):
@@ -165,7 +165,7 @@ CLAIMS = (
 )
 CLAIM_NAMES = tuple(c.name for c in CLAIMS)
 #: one word per claim, for one-line reports
-SHORT = dict(zip(CLAIM_NAMES, ("fault-only", "rise", "ehl-3rd", "friction-mesh")))
+SHORT = dict(zip(CLAIM_NAMES, ("fault-only", "rise", "ehl-3rd", "friction-mesh"), strict=True))
 
 
 def fmt_measure(claim: Claim, x: float) -> str:

@@ -175,7 +175,7 @@ class Engine:
             return f"Dask cluster at {self.scheduler}, {self.n_workers} worker(s)"
         return f"local Dask cluster of {self.n_workers} worker process(es), one thread each"
 
-    def __enter__(self) -> "Engine":
+    def __enter__(self) -> Engine:
         t0 = time.perf_counter()
         if self.in_process:
             if self.warm:
@@ -253,7 +253,7 @@ class Engine:
             raise ValueError("keys must be unique, one per item")
         t0 = time.perf_counter()
         if self.in_process:
-            for i, (item, key) in enumerate(zip(items, keys)):
+            for i, (item, key) in enumerate(zip(items, keys, strict=True)):
                 try:
                     out = Outcome(i, key, result=fn(item, *args))
                 except Exception as e:          # the run goes on; the caller reports it
@@ -265,7 +265,7 @@ class Engine:
         # a token per map: two runs on one cluster never share a task by its key
         token = uuid.uuid4().hex[:8]
         futures, pending = {}, set()
-        for i, (item, key) in enumerate(zip(items, keys)):
+        for i, (item, key) in enumerate(zip(items, keys, strict=True)):
             f = self.client.submit(fn, item, *args, key=f"{key}-{token}", pure=False)
             futures[f.key] = (i, key)
             pending.add(f)

@@ -93,7 +93,7 @@ class Protocol:
     calibration_fraction: float = 0.5
     nab_window_s: float = 5.0
 
-    def check(self) -> "Protocol":
+    def check(self) -> Protocol:
         for spec in PROTOCOL_SPECS:
             spec.check(getattr(self, spec.name))
         if self.channel not in ACC_COLUMNS:
@@ -224,7 +224,7 @@ def score_case(job: dict) -> dict:
         try:
             det.reset(dict(info))
             scores, alarms = [], []
-            for a, b in zip(starts, ends):
+            for a, b in zip(starts, ends, strict=True):
                 w = {c: np.asarray(v[a:b], dtype=float) for c, v in cols.items()}
                 s, al = _as_score_alarm(det.update(w, fs, int(a)), name, job["case_id"])
                 scores.append(s)

@@ -184,8 +184,8 @@ def summarize(cfg: SimConfig, results: Sequence[CaseResult], channel: str) -> di
         "contact_loss_samples": {f"{r.friction_model}/{r.severity:g}": r.contact_loss_samples
                                  for r in results},
         "residual_rms_below_6khz_ms2": {
-            f"{r.friction_model}/{r.severity:g}": dict(zip(ACC_COLUMNS,
-                                                           r.residual_rms.round(6).tolist()))
+            f"{r.friction_model}/{r.severity:g}": dict(zip(
+                ACC_COLUMNS, r.residual_rms.round(6).tolist(), strict=True))
             for r in results},
         "rows": rows,
     }

@@ -37,7 +37,7 @@ class Scenario:
         self.source = source
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str], base: Condition) -> "Scenario":
+    def load(cls, path: str | os.PathLike[str], base: Condition) -> Scenario:
         """Read and validate a scenario file against the starting condition."""
         path = Path(path)
         doc = read_yaml(path, "scenario")

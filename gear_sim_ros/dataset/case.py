@@ -4,6 +4,7 @@ worker: no ROS, no DDS, no client state."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -143,10 +144,8 @@ def run_case(row: dict, out_dir: str) -> dict:
             os.replace(parts[f], out / names[f])
     except BaseException:
         for p in parts.values():
-            try:
+            with contextlib.suppress(OSError):
                 p.unlink()
-            except OSError:
-                pass
         raise
     return {"row_hash": h, "files": files, "samples": int(row["samples"]),
             "blocks": written.blocks, "coulomb_mu_used": float(written.mu_used),
@@ -156,7 +155,7 @@ def run_case(row: dict, out_dir: str) -> dict:
             "pid": os.getpid()}
 
 
-def _write_mcap(case: "CaseSimulation", row: dict, h: str, stream: HashingFile,
+def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
                 path: Path) -> _Written:
     """The simulator node's topics of one case, through the package's one MCAP writer:
     the units, each condition at its first sample, the vibration and ground truth in

@@ -87,7 +87,7 @@ def plan_dataset(spec: DatasetSpec | str | os.PathLike, out: str | os.PathLike) 
     complete, todo = {}, []
     hashes = [row_hash(r) for r in spec.rows]
     known = read_known(out) if out.is_dir() else {}
-    for i, (row, h) in enumerate(zip(spec.rows, hashes)):
+    for i, (row, h) in enumerate(zip(spec.rows, hashes, strict=True)):
         if h in known and verified(out, row, h, known[h]):
             complete[i] = known[h]
         else:
@@ -124,7 +124,7 @@ class FolderLock:
         self.path = out / LOCK
         self.fd: int | None = None
 
-    def __enter__(self) -> "FolderLock":
+    def __enter__(self) -> FolderLock:
         me = f"{socket.gethostname()} {os.getpid()}"
         for _ in range(2):
             try:

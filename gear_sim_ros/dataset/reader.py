@@ -113,7 +113,7 @@ def read_case_columns(path: str | os.PathLike, channels: Sequence[str] = CHANNEL
         if any(c in cols for c in channels) and t in available:
             wanted.append(t)
     parts: dict[str, list] = {c: [] for c in channels}
-    for topic, *_x, msg in iter_messages(path, wanted):
+    for _topic, *_x, msg in iter_messages(path, wanted):
         arr = read_table(msg)
         for c in channels:
             if c in (arr.dtype.names or ()):

@@ -28,7 +28,7 @@ class HashingFile:
     tells and flushes)."""
 
     def __init__(self, path: Path) -> None:
-        self.f = open(path, "wb")
+        self.f = open(path, "wb")  # noqa: SIM115 (held by the object, closed by close())
         self.h = hashlib.sha256()
         self.pos = 0
 

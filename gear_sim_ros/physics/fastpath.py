@@ -108,7 +108,7 @@ class OrbitWatch:
         self._truth[at:at + n] = truth
         self._filled += n
 
-    def boundary(self, snap: Snapshot) -> "Orbit | None":
+    def boundary(self, snap: Snapshot) -> Orbit | None:
         """At a period boundary: the orbit if the last period repeated the one before."""
         p = self.period
         orbit = None

@@ -97,7 +97,7 @@ class GearGeometry:
     def from_table(cls, *, teeth_pinion: int, teeth_gear: int, normal_module_mm: float,
                    normal_pressure_angle_deg: float, helix_angle_deg: float,
                    face_width_mm: float, eps_alpha: float, mass_pinion_kg: float,
-                   mass_gear_kg: float) -> "GearGeometry":
+                   mass_gear_kg: float) -> GearGeometry:
         """Build from Table 1 units (mm, degrees, kg): the ``geometry.*`` parameters."""
         given = dict(teeth_pinion=teeth_pinion, teeth_gear=teeth_gear,
                      normal_module_mm=normal_module_mm,

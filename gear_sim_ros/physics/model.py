@@ -68,7 +68,8 @@ class ModelParams:
                     unit = f" in {spec.unit}" if spec.unit else ""
                     raise ParameterError(spec.name, v, f"three values (x, y, z){unit} are "
                                          "needed")
-                v = tuple(spec.check_si(k, f"{spec.name}.{axis}") for axis, k in zip("xyz", v))
+                v = tuple(spec.check_si(k, f"{spec.name}.{axis}")
+                          for axis, k in zip("xyz", v, strict=True))
             elif v is not None:
                 v = spec.check_si(v)
             object.__setattr__(self, spec.field, v)
@@ -88,7 +89,7 @@ class ModelParams:
         """Integrator step h [s]."""
         return 1.0 / (self.sample_rate * self.substeps)
 
-    def with_(self, **changes: Any) -> "ModelParams":
+    def with_(self, **changes: Any) -> ModelParams:
         return replace(self, **changes)
 
 
@@ -147,7 +148,7 @@ class Condition:
         """No fluctuation of speed or load (a ramp in progress is the simulator's to say)."""
         return not (self.speed_fluctuation or self.load_ripple or self.load_noise)
 
-    def check_for(self, geom: GearGeometry) -> "Condition":
+    def check_for(self, geom: GearGeometry) -> Condition:
         condition_specs(geom.teeth_pinion)[1].check(self.broken_tooth)
         return self
 
@@ -168,7 +169,7 @@ class Condition:
         return out
 
     @classmethod
-    def from_engineering(cls, **values: Any) -> "Condition":
+    def from_engineering(cls, **values: Any) -> Condition:
         """From parameter names and units (``speed_rpm``...); missing ones take the
         dataclass defaults. Unknown names raise ParameterError."""
         unknown = sorted(set(values) - set(CONDITION_KEYS))
@@ -184,13 +185,13 @@ class Condition:
                 kw[spec.field] = v
         return cls(**kw)
 
-    def with_engineering(self, **changes: Any) -> "Condition":
+    def with_engineering(self, **changes: Any) -> Condition:
         """This condition with parameter-unit changes applied (validated)."""
         current = self.describe()
         current.update(changes)
         return Condition.from_engineering(**current)
 
-    def with_(self, **changes: Any) -> "Condition":
+    def with_(self, **changes: Any) -> Condition:
         return replace(self, **changes)
 
 
@@ -324,7 +325,7 @@ def speed_controller_mode(P: np.ndarray, mean_row: np.ndarray) -> float:
     r = P[K.P_RB1] / P[K.P_RB2]
     rigid = np.array([1.0, 1.0, r, r, 0, 0, 0, 0, 0, 0])
     best, freq = -1.0, float("nan")
-    for lam, v in zip(ev, vec.T):
+    for lam, v in zip(ev, vec.T, strict=True):
         if lam.imag <= 0:
             continue
         q = v[:10]

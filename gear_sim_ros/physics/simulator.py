@@ -130,7 +130,7 @@ class SimBlock:
                        + ", ".join(ACC_COLUMNS + BLOCK_TRUTH_COLUMNS))
 
     @staticmethod
-    def concatenate(blocks: Iterable["SimBlock"]) -> "SimBlock":
+    def concatenate(blocks: Iterable[SimBlock]) -> SimBlock:
         blocks = list(blocks)
         return SimBlock(blocks[0].start_index, blocks[0].sample_rate,
                         np.concatenate([b.acc for b in blocks]),
@@ -189,8 +189,8 @@ class SpeedProfile:
         return min(k, self.ramp_end) if self.ramping(i) else k
 
     @classmethod
-    def plan(cls, cond: Condition, i: int, fs: float, old: "SpeedProfile | None" = None,
-             old_cond: Condition | None = None) -> "SpeedProfile":
+    def plan(cls, cond: Condition, i: int, fs: float, old: SpeedProfile | None = None,
+             old_cond: Condition | None = None) -> SpeedProfile:
         """The profile after ``cond`` is installed at sample ``i``."""
         ramp: dict = {}
         amp = cond.speed_fluctuation

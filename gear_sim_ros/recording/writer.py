@@ -18,7 +18,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO
+from typing import IO, Protocol, cast
 
 from mcap.writer import CompressionType, Writer
 
@@ -28,6 +28,19 @@ from .errors import RecordingError
 from .schema import full_definition
 
 INFINITE = {"sec": 9223372036, "nsec": 854775807}
+
+
+class OutputStream(Protocol):
+    """What the writer needs of the binary file it writes into: a file opened ``"wb"``,
+    or the ``stream`` given to it (a dataset case's hashing file)."""
+
+    def write(self, b: bytes, /) -> int: ...
+
+    def tell(self) -> int: ...
+
+    def flush(self) -> None: ...
+
+    def close(self) -> None: ...
 
 
 def schema_text(type_name: str) -> str:
@@ -91,7 +104,7 @@ class McapWriter:
     def __init__(self, path: str | os.PathLike[str], *, overwrite: bool = False,
                  compression: str = "zstd", chunk_size: int = 1 << 20, split_bytes: int = 0,
                  split_seconds: float = 0.0, flush_s: float = 1.0,
-                 stream: BinaryIO | None = None) -> None:
+                 stream: OutputStream | None = None) -> None:
         self.path = Path(path)
         if self.path.suffix not in (".mcap", ".part") or (
                 self.path.suffix == ".part" and not self.path.stem.endswith(".mcap")):
@@ -115,7 +128,7 @@ class McapWriter:
         self.channels: dict[str, _Channel] = {}
         self.counts: dict[str, int] = {}
         self._writer: Writer | None = None
-        self._stream: BinaryIO | None = None
+        self._stream: OutputStream | None = None
         self._file_start_ns: int | None = None
         self._last_flush = time.monotonic()
         self._schema_ids: dict[str, int] = {}
@@ -153,7 +166,7 @@ class McapWriter:
         else:
             self._check_free(p)
             try:
-                self._stream = open(p, "wb")
+                self._stream = open(p, "wb")  # noqa: SIM115 (closed by _close_file)
             except OSError as e:
                 raise RecordingError(f"{p}: cannot open for writing ({e.strerror})") \
                     from None
@@ -166,7 +179,9 @@ class McapWriter:
 
     def _start_file(self) -> None:
         assert self._stream is not None           # _open opened it
-        self._writer = Writer(self._stream, chunk_size=self.chunk_size,
+        # mcap's Writer only writes, tells, flushes and closes its output (what
+        # OutputStream has), though it annotates it as a whole IO
+        self._writer = Writer(cast(IO[bytes], self._stream), chunk_size=self.chunk_size,
                               compression=self.compression)
         self._writer.start(profile="ros2", library=f"gear_sim_ros {__version__}")
         self._schema_ids = {}

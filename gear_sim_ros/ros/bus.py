@@ -13,8 +13,14 @@ data.
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING, Any
 
 from rclpy.serialization import serialize_message
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile
 
 
 class LocalBus:
@@ -22,22 +28,24 @@ class LocalBus:
     ``data`` is the message serialised (CDR), as it went out on DDS. A callback
     must not keep ``msg`` beyond the call (copy what it needs)."""
 
-    def __init__(self, topics=()):
+    def __init__(self, topics: Iterable[str] = ()) -> None:
         #: names (as the nodes give them, relative or absolute) of the topics that
         #: nodes of this process publish and hand over here: their consumers in
         #: the process take them from the bus, not from DDS
         self.topics = set(topics)
-        self._subs = defaultdict(list)
+        self._subs: defaultdict[str, list[Callable[[Any, TeePublisher, bytes], None]]] = \
+            defaultdict(list)
 
-    def serves(self, node, topic: str) -> bool:
+    def serves(self, node: Node, topic: str) -> bool:
         """True if ``topic`` (resolved by ``node``) is handed over on this bus."""
         resolved = node.resolve_topic_name(topic)
         return any(node.resolve_topic_name(t) == resolved for t in self.topics)
 
-    def subscribe(self, topic: str, callback) -> None:
+    def subscribe(self, topic: str,
+                  callback: Callable[[Any, TeePublisher, bytes], None]) -> None:
         self._subs[topic].append(callback)
 
-    def deliver(self, topic: str, msg, publisher, data: bytes) -> None:
+    def deliver(self, topic: str, msg: Any, publisher: TeePublisher, data: bytes) -> None:
         for cb in self._subs.get(topic, ()):
             cb(msg, publisher, data)
 
@@ -48,14 +56,15 @@ class LocalBus:
 class TeePublisher:
     """An rclpy publisher that also hands each message to the process's bus."""
 
-    def __init__(self, node, msg_type, topic: str, qos, bus: LocalBus | None = None):
+    def __init__(self, node: Node, msg_type: type, topic: str, qos: QoSProfile,
+                 bus: LocalBus | None = None) -> None:
         self.pub = node.create_publisher(msg_type, topic, qos)
         self.msg_type = msg_type
         self.topic_name = self.pub.topic_name
         self.qos_profile = self.pub.qos_profile
         self.bus = bus
 
-    def publish(self, msg) -> None:
+    def publish(self, msg: Any) -> None:
         if self.bus is None or not self.bus.count(self.topic_name):
             self.pub.publish(msg)
             return

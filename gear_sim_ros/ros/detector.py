@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from rclpy.node import Node
@@ -35,7 +37,7 @@ from .runner import announce, node_main
 class DetectorNode(Node):
     """Windows of the vibration stream to :meth:`detect`, results to ``gearbox/alarm``."""
 
-    def __init__(self, name: str = "gear_detector", **kwargs):
+    def __init__(self, name: str = "gear_detector", **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         declare(self, DETECTOR, {})
         g = lambda n: self.get_parameter(n).value  # noqa: E731
@@ -46,9 +48,9 @@ class DetectorNode(Node):
                                  qos_of(T.VIBRATION))
         self.flow = FlowConsumer(self, T.VIBRATION.name)
         self._buf: dict[str, list] = {}
-        self._first = None          # stamp [ns] of the first buffered sample
-        self._fs = None
-        self._next = None           # sample index (from the stream's start) of the next window
+        self._first: int | None = None  # stamp [ns] of the first buffered sample
+        self._fs: float | None = None
+        self._next: int | None = None   # sample index (from the stream's start) of the next window
         self._base = 0              # sample index of the first buffered sample
         announce(self, f"detector on {self.channel}: windows of {self.window_s:g} s every "
                  f"{self.hop_s:g} s -> {T.ALARM.name}")
@@ -56,7 +58,7 @@ class DetectorNode(Node):
     def detect(self, window: dict, fs: float, start: int) -> tuple[float, bool]:
         raise NotImplementedError
 
-    def _on_block(self, msg):
+    def _on_block(self, msg: Any) -> None:
         cols = read_columns(msg)
         stamp = stamp_to_ns(msg.header.stamp)
         n = int(msg.width)
@@ -72,8 +74,9 @@ class DetectorNode(Node):
             self._windows()
         self.flow.processed(stamp)
 
-    def _windows(self):
+    def _windows(self) -> None:
         fs = self._fs
+        assert fs is not None and self._first is not None   # called once the rate is known
         first_index = int(round(self._first * fs / 1e9))
         nwin, hop = int(round(self.window_s * fs)), int(round(self.hop_s * fs))
         data = {k: np.concatenate(v) for k, v in self._buf.items()}
@@ -101,17 +104,17 @@ class DetectorNode(Node):
 class RmsDetector(DetectorNode):
     """The example: the window's RMS of one channel; alarm at the threshold."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__("gear_detector", **kwargs)
         self.threshold = float(self.get_parameter("threshold").value)
 
-    def detect(self, window, fs, start):
+    def detect(self, window: dict, fs: float, start: int) -> tuple[float, bool]:
         x = window[self.channel]
         rms = float(math.sqrt(np.mean((x - x.mean()) ** 2)))
         return rms, rms >= self.threshold
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     return node_main("detector", [RmsDetector], argv)
 
 

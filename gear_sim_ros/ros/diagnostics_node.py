@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -30,18 +32,21 @@ from sensor_msgs.msg import PointCloud2
 
 from .. import topics as T
 from ..analysis.indicators import GearSpec, IndicatorEngine, minimum_window
-from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor
+from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor, WindowResult
 from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
 from ..errors import ParameterError
 from ..parameters import DIAGNOSTICS
 from ..table import read_columns, stamp_to_ns
-from .bus import TeePublisher
+from .bus import LocalBus, TeePublisher
 from .flow import FlowConsumer
 from .messages import diagnostic_array, status, table_msg
 from .params import declare
 from .qos import qos_of
 from .runner import announce, node_main
+
+if TYPE_CHECKING:
+    from rclpy.parameter import Parameter
 
 #: parameters checked together, at start-up and at every live change
 LIVE_CHECKED = ("window_s", "hop_s", "window", "n_harmonics", "n_sidebands", "threshold_names",
@@ -49,7 +54,8 @@ LIVE_CHECKED = ("window_s", "hop_s", "window", "n_harmonics", "n_sidebands", "th
 
 
 class DiagnosticsNode(Node):
-    def __init__(self, name: str = "gear_diagnostics", bus=None, **kwargs):
+    def __init__(self, name: str = "gear_diagnostics", bus: LocalBus | None = None,
+                 **kwargs: Any) -> None:
         """``bus``: the pipeline's LocalBus; the stream then comes from the
         simulator in this process directly (lossless), not from DDS."""
         super().__init__(name, **kwargs)
@@ -73,7 +79,7 @@ class DiagnosticsNode(Node):
             raise ParameterError.from_reason(reason)
         self.thresholds = self._thresholds(g("threshold_names"), g("threshold_warn"),
                                            g("threshold_error"))
-        self.sample_rate = None
+        self.sample_rate: float | None = None
         self.monitor = self._make_monitor(g("window_s"), g("hop_s"), g("window"),
                                           g("n_harmonics"), g("n_sidebands"))
         self.add_on_set_parameters_callback(self._validate)
@@ -81,7 +87,7 @@ class DiagnosticsNode(Node):
 
         vib, cond = (self.resolve_topic_name(t.name) for t in (T.VIBRATION,
                                                                T.CONDITION_TOPIC))
-        self.flow = None
+        self.flow: FlowConsumer | None = None
         if bus is not None and bus.serves(self, vib):
             bus.subscribe(vib, lambda m, _pub, _data: self._on_block(m))
             bus.subscribe(cond, lambda m, _pub, _data: self._on_condition(m))
@@ -96,7 +102,7 @@ class DiagnosticsNode(Node):
         self.pub_ind = TeePublisher(self, PointCloud2, T.INDICATORS.name, qos_of(T.INDICATORS),
                                     bus)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.last_data = None
+        self.last_data: float | None = None
         self.gap_count = 0
         self.missing_samples = 0
         self.blocks = 0
@@ -119,16 +125,18 @@ class DiagnosticsNode(Node):
         return 0
 
     # --- parameters -------------------------------------------------------------
-    def _make_monitor(self, window_s, hop_s, win, n_h, n_sb):
+    def _make_monitor(self, window_s: float, hop_s: float, win: str, n_h: int,
+                      n_sb: int) -> WindowedMonitor:
         m = WindowedMonitor(self.gear, self.sample_rate, window_s, hop_s, self.channels, win,
                             n_h, n_sb, shaft_hz=self.shaft_hz)
         return m
 
-    def _thresholds(self, names, warn, error):
+    def _thresholds(self, names: Sequence[str], warn: Sequence[float],
+                    error: Sequence[float]) -> dict[str, tuple[float, float]]:
         if not (len(names) == len(warn) == len(error)):
             raise ValueError(f"threshold_names ({len(names)}), threshold_warn ({len(warn)}) "
                              f"and threshold_error ({len(error)}) must have equal lengths")
-        return {n: (float(w), float(e)) for n, w, e in zip(names, warn, error)}
+        return {n: (float(w), float(e)) for n, w, e in zip(names, warn, error, strict=True)}
 
     def _check(self, cur: dict) -> str | None:
         """None if these values of LIVE_CHECKED work together, else why not."""
@@ -153,7 +161,7 @@ class DiagnosticsNode(Node):
                     f"{unknown[0]!r} is not an indicator; they are " + ", ".join(known))
         return None
 
-    def _validate(self, params) -> SetParametersResult:
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
         cur = {n: self.get_parameter(n).value for n in LIVE_CHECKED}
         cur.update({p.name: p.value for p in params})
         reason = self._check(cur)
@@ -161,7 +169,7 @@ class DiagnosticsNode(Node):
             return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
 
-    def _apply(self, params):
+    def _apply(self, params: list[Parameter]) -> None:
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         names = {p.name for p in params}
         if names & {"threshold_names", "threshold_warn", "threshold_error"}:
@@ -176,18 +184,19 @@ class DiagnosticsNode(Node):
             self.monitor.shaft_hz = self.shaft_hz
 
     # --- data --------------------------------------------------------------------
-    def _on_condition(self, msg):
+    def _on_condition(self, msg: Any) -> None:
         self.monitor.set_condition(read_columns(msg))
         self.gear = self.monitor.gear          # the stream's own tooth counts
+        assert self.monitor.shaft_hz is not None   # set_condition sets it
         self.shaft_hz = self.monitor.shaft_hz
         self.sample_rate = self.monitor.sample_rate
 
-    def _on_block(self, msg):
+    def _on_block(self, msg: Any) -> None:
         self._handle_block(msg)
         if self.flow is not None:
             self.flow.processed(stamp_to_ns(msg.header.stamp))
 
-    def _handle_block(self, msg):
+    def _handle_block(self, msg: Any) -> None:
         self.last_data = time.monotonic()
         self.blocks += 1
         cols = read_columns(msg)
@@ -231,7 +240,7 @@ class DiagnosticsNode(Node):
                 hits.append(f"{name} {v:.3g} >= {warn:g}")
         return level, hits
 
-    def publish_result(self, r, frame_id: str):
+    def publish_result(self, r: WindowResult, frame_id: str) -> None:
         row = {"t_start_s": np.array([r.t_start_s]), "t_end_s": np.array([r.t_end_s]),
                "shaft_hz": np.array([r.shaft_hz]),
                "speed_variation": np.array([r.speed_variation]),
@@ -259,7 +268,7 @@ class DiagnosticsNode(Node):
             statuses.append(status(f"{name}: {ch}", hw, level, msg, values))
         self.pub_diag.publish(diagnostic_array(self, statuses))
 
-    def _stream_status(self):
+    def _stream_status(self) -> None:
         name = self.get_name()
         hw = self.get_parameter("hardware_id").value
         timeout = self.get_parameter("stale_timeout_s").value
@@ -280,7 +289,7 @@ class DiagnosticsNode(Node):
             self, [status(f"{name}: stream", hw, level, text, values)]))
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     return node_main("diagnostics", [DiagnosticsNode], argv)
 
 

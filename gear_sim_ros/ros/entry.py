@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import importlib
 import sys
+from collections.abc import Callable, Sequence
 
 
-def _node(module: str):
-    def main(argv=None) -> int:
+def _node(module: str) -> Callable[..., int]:
+    def main(argv: Sequence[str] | None = None) -> int:
         from .. import stopping
         stopping.install()
         mod = importlib.import_module(module)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -33,13 +34,16 @@ from ..topics import ack_topic
 from .messages import table_msg
 from .qos import FLOW_QOS, FLOW_WINDOW
 
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
 
 def _fqn(namespace: str, name: str) -> str:
     return namespace.rstrip("/") + "/" + name
 
 
 class FlowProducer:
-    def __init__(self, node, stream_topic: str, window: int = FLOW_WINDOW):
+    def __init__(self, node: Node, stream_topic: str, window: int = FLOW_WINDOW) -> None:
         self.node = node
         self.window = FlowWindow(window)
         self.topic = ack_topic(node.resolve_topic_name(stream_topic))
@@ -47,7 +51,7 @@ class FlowProducer:
         node.create_subscription(PointCloud2, self.topic, self._on_ack, FLOW_QOS)
         node.create_timer(1.0, self._check_graph, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def _on_ack(self, msg):
+    def _on_ack(self, msg: Any) -> None:
         name = msg.header.frame_id
         self._last_heard[name] = time.monotonic()
         blocks = read_columns(msg).get("blocks", np.zeros(1))[0]
@@ -56,7 +60,7 @@ class FlowProducer:
         else:
             self.window.ack(name, stamp_to_ns(msg.header.stamp))
 
-    def _check_graph(self):
+    def _check_graph(self) -> None:
         if not self.window.consumers:
             return
         alive = {_fqn(i.node_namespace, i.node_name)
@@ -70,28 +74,28 @@ class FlowProducer:
                     f"flow control: consumer {name} left the graph; the stream no longer "
                     "waits for it")
 
-    def shutdown_when_drained(self, timeout_s: float = 5.0):
+    def shutdown_when_drained(self, timeout_s: float = 5.0) -> None:
         """End the node's context once every consumer has acknowledged the tail of
         the stream, or after ``timeout_s`` (a consumer that stopped answering)."""
         deadline = time.monotonic() + timeout_s
 
-        def check():
+        def check() -> None:
             if self.window.behind()[1] == 0 or time.monotonic() > deadline:
                 self.node.context.try_shutdown()
         self.node.create_timer(0.05, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def sent(self, stamp_ns: int):
+    def sent(self, stamp_ns: int) -> None:
         self.window.sent(stamp_ns)
 
     def may_send(self) -> bool:
         return self.window.may_send()
 
-    def behind(self):
+    def behind(self) -> tuple[str | None, int]:
         return self.window.behind()
 
 
 class FlowConsumer:
-    def __init__(self, node, stream_topic: str, every: int = 4):
+    def __init__(self, node: Node, stream_topic: str, every: int = 4) -> None:
         self.node = node
         # the node's name for the graph check, and something of this process:
         # two consumers that share a node name must not share one place in the window
@@ -101,19 +105,22 @@ class FlowConsumer:
         self._stamp = 0
         # a producer that appears hears from us as soon as the link is up, not
         # only at the next heartbeat: it must know us before it runs far ahead
-        events = PublisherEventCallbacks(matched=lambda info: self._send()
-                                         if info.current_count_change > 0 else None)
+        def matched(info: Any) -> None:
+            # info: rclpy's QoSPublisherMatchedInfo, a C type that has no Python types
+            if info.current_count_change > 0:
+                self._send()
+        events = PublisherEventCallbacks(matched=matched)
         self.pub = node.create_publisher(PointCloud2, ack_topic(
             node.resolve_topic_name(stream_topic)), FLOW_QOS, event_callbacks=events)
         node.create_timer(1.0, self._send, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def processed(self, stamp_ns: int):
+    def processed(self, stamp_ns: int) -> None:
         """Call after a block has been fully handled (written, analysed)."""
         self.blocks += 1
         self._stamp = int(stamp_ns)
         if self.blocks % self.every == 0:
             self._send()
 
-    def _send(self):
+    def _send(self) -> None:
         self.pub.publish(table_msg({"blocks": np.array([self.blocks], np.float64)},
                                    self._stamp, self.name))

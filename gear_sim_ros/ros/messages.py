@@ -5,6 +5,8 @@ from __future__ import annotations
 import array
 import json
 import struct
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -17,11 +19,14 @@ from ..physics.stream import condition_columns  # noqa: F401
 from ..table import pack
 from ..topics import units_document
 
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
 LEVELS = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
           "ERROR": DiagnosticStatus.ERROR, "STALE": DiagnosticStatus.STALE}
 
 
-def message_class(type_name: str):
+def message_class(type_name: str) -> type:
     """The rclpy message class of ``pkg/msg/Type`` (ValueError if not installed)."""
     import importlib
     parts = type_name.split("/")
@@ -85,7 +90,7 @@ class FloatTable:
     one copy of a row-major float32 array (per block, this was a third of the
     simulator node's cost outside the integrator)."""
 
-    def __init__(self, names):
+    def __init__(self, names: Iterable[str]) -> None:
         self.names = tuple(names)
         self.fields = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1)
                        for i, n in enumerate(self.names)]
@@ -110,7 +115,7 @@ class FloatTable:
         msg.point_step = self.step
         msg.row_step = self.step * rows.shape[0]
         data = array.array("B")
-        data.frombytes(rows.reshape(-1).view(np.uint8))
+        data.frombytes(rows.reshape(-1).view(np.uint8).data)
         msg.data = data
         msg.is_dense = True
         return msg
@@ -133,14 +138,14 @@ def status(name: str, hardware_id: str, level: str, message: str, values: dict) 
     return st
 
 
-def diagnostic_array(node, statuses) -> DiagnosticArray:
+def diagnostic_array(node: Node, statuses: Iterable[DiagnosticStatus]) -> DiagnosticArray:
     """A DiagnosticArray of ``statuses`` stamped with the node's clock."""
     arr = DiagnosticArray(status=list(statuses))
     arr.header.stamp = node.get_clock().now().to_msg()
     return arr
 
 
-def _fmt(v) -> str:
+def _fmt(v: object) -> str:
     if isinstance(v, float):
         return f"{v:.6g}"
     return str(v)

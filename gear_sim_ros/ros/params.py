@@ -19,12 +19,18 @@ nothing changes; a bad override at start-up becomes a one-line
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
 from ..errors import ParameterError
 from ..parameters import ParamSpec, check_value
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
 
 
 def _bound(x: float) -> float:
@@ -58,7 +64,8 @@ def _as_double(p: Parameter) -> Parameter:
     return p
 
 
-def declare(node, specs, defaults: dict, values: dict | None = None) -> None:
+def declare(node: Node, specs: Sequence[ParamSpec], defaults: dict,
+            values: dict | None = None) -> None:
     """Declare every spec on ``node``: default from ``defaults`` (or the spec),
     descriptor with its range; integers accepted for floats (see module doc).
 
@@ -94,16 +101,18 @@ def declare(node, specs, defaults: dict, values: dict | None = None) -> None:
                                      reason.split("is not allowed: ", 1)[-1])
 
     # rclpy concatenates the lists that all pre-set callbacks return, so a node
-    # must have exactly one: later declarations add their names to it
+    # must have exactly one: later declarations add their names to it, a set kept on
+    # the node in an attribute of this package (which rclpy's Node does not declare)
+    holder: Any = node
     known = getattr(node, "_gear_sim_float_parameters", None)
     if known is None:
-        known = node._gear_sim_float_parameters = set()
+        known = holder._gear_sim_float_parameters = set()
         node.add_pre_set_parameters_callback(
             lambda params: [_as_double(p) if p.name in known else p for p in params])
     known |= floats | float_lists
 
 
-def declare_model(node, specs, defaults: dict) -> None:
+def declare_model(node: Node, specs: Sequence[ParamSpec], defaults: dict) -> None:
     """Declare the read-only model parameters (``geometry.*``, ``model.*``,
     ``sampling.*``) with the shipped file's values as defaults.
 
@@ -116,7 +125,7 @@ def declare_model(node, specs, defaults: dict) -> None:
     geometry = [s for s in specs if s.name.startswith("geometry.")]
     others = [s for s in specs if not s.name.startswith("geometry.")]
 
-    def file_value(s: ParamSpec):
+    def file_value(s: ParamSpec) -> Any:
         group, _, key = s.name.partition(".")
         return defaults.get(group, {}).get(key)
     declare(node, geometry, {}, values={s.name: file_value(s) for s in geometry})
@@ -132,18 +141,18 @@ def declare_model(node, specs, defaults: dict) -> None:
     declare(node, others, {}, values=values)
 
 
-def _is_float_list(spec, defaults, values) -> bool:
+def _is_float_list(spec: ParamSpec, defaults: dict, values: dict | None) -> bool:
     d = values.get(spec.name) if values and spec.name in values else \
         defaults.get(spec.name, spec.default)
     return isinstance(d, list) and bool(d) and all(isinstance(v, float) for v in d)
 
 
-def _type_word(spec) -> str:
+def _type_word(spec: ParamSpec) -> str:
     return {float: "number", int: "integer", bool: "boolean (true or false)",
             str: "string", list: "list"}[spec.type]
 
 
-def _allowed(spec) -> str:
+def _allowed(spec: ParamSpec) -> str:
     if spec.choices:
         return "one of " + ", ".join(spec.choices)
     if spec.low is not None:

@@ -13,16 +13,22 @@ present, finishes its file first); exit 3 if the recording is incomplete.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 from .. import topics as T
 from .bus import LocalBus
 from .runner import node_main
 
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
 #: what the nodes of the pipeline publish, handed over in the process
 LOCAL_TOPICS = tuple(t.name for t in T.PIPELINE_TOPICS)
 
 
-def node_factories(record: bool = True, bus: LocalBus | None = None):
+def node_factories(record: bool = True,
+                   bus: LocalBus | None = None) -> list[Callable[[], Node]]:
     from .diagnostics_node import DiagnosticsNode
     from .recorder_node import RecorderNode
     from .simulator_node import SimulatorNode
@@ -33,7 +39,7 @@ def node_factories(record: bool = True, bus: LocalBus | None = None):
         [lambda: RecorderNode(bus=bus)] if record else []) + [lambda: SimulatorNode(bus=bus)]
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     argv = list(argv if argv is not None else sys.argv)
     record = "--no-record" not in argv
     argv = [a for a in argv if a != "--no-record"]

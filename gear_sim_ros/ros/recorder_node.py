@@ -12,8 +12,11 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
 from datetime import datetime
+from enum import Enum
+from typing import TYPE_CHECKING, Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
@@ -28,12 +31,15 @@ from ..errors import GearSimError, ParameterError
 from ..parameters import RECORDER
 from ..recording.writer import McapWriter, qos_profile, qos_yaml
 from ..table import read_columns, stamp_to_ns
-from .bus import TeePublisher
+from .bus import LocalBus, TeePublisher
 from .flow import FlowConsumer
 from .messages import cdr_stamp_and_width, diagnostic_array, message_class, status
 from .params import declare
 from .qos import profile, qos_of
 from .runner import announce, node_main
+
+if TYPE_CHECKING:
+    from rclpy.duration import Duration
 
 #: the recorder's subscriptions keep at least this many messages of a topic (a burst
 #: of /clock or /parameter_events must not overwrite what it has not written yet)
@@ -51,7 +57,7 @@ def _known(topic: str) -> tuple[type, QoSProfile, str] | None:
 INCOMPLETE = 3
 
 
-def _duration(d) -> dict | None:
+def _duration(d: Duration) -> dict | None:
     """An rclpy Duration as ``{sec, nsec}``; None for 0 or the maximum (infinite)."""
     ns = int(d.nanoseconds)
     if ns <= 0 or ns >= (1 << 63) - 1:
@@ -59,9 +65,9 @@ def _duration(d) -> dict | None:
     return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
 
 
-def offered_qos(profiles) -> str:
+def offered_qos(profiles: Iterable[QoSProfile]) -> str:
     """rclpy QoS profiles as the ``offered_qos_profiles`` text rosbag2 writes."""
-    def name(e, default):
+    def name(e: Enum, default: str) -> str:
         n = e.name.lower()
         return default if n in ("system_default", "unknown") else n
     return qos_yaml(*(qos_profile(
@@ -77,7 +83,8 @@ class RecorderNode(Node):
     """``bus``: the pipeline's LocalBus; the topics published in this process are
     then recorded from it directly (lossless), the others from DDS."""
 
-    def __init__(self, name: str = "gear_recorder", bus=None, **kwargs):
+    def __init__(self, name: str = "gear_recorder", bus: LocalBus | None = None,
+                 **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         declare(self, RECORDER, {})
         g = lambda n: self.get_parameter(n).value  # noqa: E731
@@ -93,15 +100,15 @@ class RecorderNode(Node):
         try:
             self.output = output
             self.bus = bus
-            self.subs = {}
-            self._pending = []
+            self.subs: dict[str, str] = {}       # topic -> "local" (bus) or "dds"
+            self._pending: list[str] = []
             self.account = StreamAccount()
             self._vib = self.resolve_topic_name(T.VIBRATION.name)
             self._cond = self.resolve_topic_name(T.CONDITION_TOPIC.name)
             self._end = self.resolve_topic_name(T.STREAM_END.name)
-            self.failed = None
+            self.failed: str | None = None
             self._closed = False
-            self.flow = None
+            self.flow: FlowConsumer | None = None
             self.pub_diag = TeePublisher(self, DiagnosticArray, T.DIAGNOSTICS.name,
                                          qos_of(T.DIAGNOSTICS), bus)
             for topic in g("topics"):
@@ -129,11 +136,11 @@ class RecorderNode(Node):
             raise ParameterError("topics", topic, f"a valid ROS topic name ({reason})") \
                 from None
 
-    def _subscribe(self, topic: str):
+    def _subscribe(self, topic: str) -> None:
         resolved = self._resolve(topic)
         if self.bus is not None and self.bus.serves(self, resolved):
-            self.bus.subscribe(resolved, lambda msg, pub, data, t=resolved:
-                               self._on_local(t, msg, pub, data))
+            self.bus.subscribe(resolved, lambda msg, pub, data:
+                               self._on_local(resolved, msg, pub, data))
             self.subs[resolved] = "local"
             return
         known = _known(topic)
@@ -148,19 +155,22 @@ class RecorderNode(Node):
                 types[0]
         else:
             cls, qos, type_name = known
-        self.create_subscription(
-            cls, resolved,
-            lambda data, info, t=resolved, n=type_name, q=qos: self._on_msg(t, n, data, info, q),
-            qos, raw=True)
+
+        def on_msg(data: bytes, info: dict[str, int]) -> None:
+            self._on_msg(resolved, type_name, data, info, qos)
+        # rclpy calls a callback that takes two arguments with (data, message info), a
+        # form its annotation of create_subscription (one argument) leaves out: hence Any
+        callback: Any = on_msg
+        self.create_subscription(cls, resolved, callback, qos, raw=True)
         self.subs[resolved] = "dds"
         if topic in self._pending:
             self._pending.remove(topic)
 
-    def _retry(self):
+    def _retry(self) -> None:
         for t in list(self._pending):
             self._subscribe(t)
 
-    def _on_local(self, topic, msg, pub, data):
+    def _on_local(self, topic: str, msg: Any, pub: TeePublisher, data: bytes) -> None:
         if self._closed:
             return
         if topic not in self.writer.channels:
@@ -169,7 +179,8 @@ class RecorderNode(Node):
         self._account(topic, msg)
         self._write(topic, data, now, now)
 
-    def _on_msg(self, topic, type_name, data, info, qos):
+    def _on_msg(self, topic: str, type_name: str, data: bytes, info: dict[str, int],
+                qos: QoSProfile) -> None:
         if self._closed:
             return
         if topic not in self.writer.channels:
@@ -189,7 +200,7 @@ class RecorderNode(Node):
         if topic == self._vib and self.flow is not None:
             self.flow.processed(self._last_vib_stamp)
 
-    def _account(self, topic, msg):
+    def _account(self, topic: str, msg: Any) -> None:
         if topic == self._vib:
             self._last_vib_stamp = stamp_to_ns(msg.header.stamp)
             self.account.block(self._last_vib_stamp, msg.width)
@@ -198,7 +209,7 @@ class RecorderNode(Node):
         elif topic == self._end:
             self.account.end(read_columns(msg))
 
-    def _write(self, topic, data, recv, src):
+    def _write(self, topic: str, data: bytes, recv: int, src: int) -> None:
         try:
             self.writer.write(topic, data, recv, src)
         except GearSimError as e:
@@ -207,7 +218,7 @@ class RecorderNode(Node):
             self.close()
             self.context.try_shutdown()
 
-    def _status(self):
+    def _status(self) -> None:
         values = {"file": ", ".join(str(p) for p in self.writer.files) or self.output,
                   "messages": self.writer.total, "blocks": self.account.blocks,
                   "gaps": self.account.gaps.gaps, "missing_samples": self.account.missing}
@@ -255,12 +266,12 @@ class RecorderNode(Node):
         return self._vib in self.subs and self.account.blocks == 0
 
 
-def _type_name(cls) -> str:
+def _type_name(cls: type) -> str:
     mod = cls.__module__.split(".")
     return f"{mod[0]}/msg/{cls.__name__}"
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     return node_main("recorder", [RecorderNode], argv)
 
 

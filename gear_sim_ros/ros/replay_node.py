@@ -20,8 +20,11 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import sys
 import time
+from collections.abc import Iterator, Sequence
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import yaml
 from mcap.reader import make_reader
@@ -38,6 +41,15 @@ from .help import replay_parser
 from .messages import cdr_stamp_ns, message_class
 from .qos import STREAM_DEPTH
 from .runner import exit_now, own_args, run
+
+if TYPE_CHECKING:
+    import argparse
+
+    from mcap.records import Channel, Message, Schema
+    from rclpy.publisher import Publisher
+
+    #: an item of the MCAP reader's iter_messages
+    _Item = tuple[Schema | None, Channel, Message]
 
 #: the fastest replay (1000 x real time: a 30 s recording in 30 ms)
 MAX_RATE = 1000.0
@@ -68,9 +80,11 @@ def qos_from_metadata(text: str) -> QoSProfile:
 
 
 class ReplayNode(Node):
-    def __init__(self, path, rate=1.0, start_s=0.0, loop=False, topic_names=None,
-                 name="gear_replay", shutdown_when_done=True, wait_for=None,
-                 wait_for_consumers=0, **kwargs):
+    def __init__(self, path: str | os.PathLike[str], rate: float = 1.0, start_s: float = 0.0,
+                 loop: bool = False, topic_names: Sequence[str] | None = None,
+                 name: str = "gear_replay", shutdown_when_done: bool = True,
+                 wait_for: int | None = None, wait_for_consumers: int = 0,
+                 **kwargs: Any) -> None:
         """``shutdown_when_done``: end the process's ROS context once every message is
         out and acknowledged (the ``replay`` executable); False leaves it to the caller.
         ``wait_for``: hold the first message until that many subscribers of the
@@ -103,16 +117,16 @@ class ReplayNode(Node):
         self.topic_names = list(topic_names or available)
         if not self.topic_names:
             raise RecordingError(f"{path}: the recording has no topics")
-        self.pubs = {}
+        self.pubs: dict[str, Publisher] = {}
         self.published = 0
         self.loops = 0
-        self._file = None
-        self._iter = None
+        self._file: BinaryIO | None = None
+        self._iter: Iterator[_Item] | None = None
         # consumers that acknowledge the vibration blocks (our diagnostics and
         # recorder, a user's detector) hold the replay back instead of losing data
         self.vib_topic = T.find(self.topic_names, T.VIBRATION)
         self.flow = FlowProducer(self, self.vib_topic) if self.vib_topic else None
-        self._held_since = None
+        self._held_since: float | None = None
         self.held_s = 0.0
         self._open()
         self._t_created = time.monotonic()
@@ -132,10 +146,10 @@ class ReplayNode(Node):
             + (waits if self.vib_topic else ""))
         self.done = False
 
-    def _open(self):
+    def _open(self) -> None:
         if self._file:
             self._file.close()
-        self._file = open(self.path, "rb")
+        self._file = open(self.path, "rb")  # noqa: SIM115 (closed by close(), or on a loop)
         reader = make_reader(self._file)
         summary = reader.get_summary()
         stats = summary.statistics if summary else None
@@ -166,9 +180,10 @@ class ReplayNode(Node):
                 if ch.topic in self.topic_names and schema is not None:
                     self._publisher(schema, ch)
 
-    def _publisher(self, schema, channel):
+    def _publisher(self, schema: Schema | None, channel: Channel) -> Publisher:
         pub = self.pubs.get(channel.topic)
         if pub is None:
+            assert schema is not None       # every channel of a ROS 2 recording has one
             cls = message_class(schema.name)
             pub = self.create_publisher(cls, channel.topic, qos_from_metadata(
                 channel.metadata.get("offered_qos_profiles", "")))
@@ -183,6 +198,7 @@ class ReplayNode(Node):
         if vib is None:                    # nothing to wait for
             self._ready_at = now
             return True
+        assert self.flow is not None       # made with the vibration topic's publisher
         waited = now - self._t_created
         hellos = len(self.flow.window.consumers)
         if self.wait_for_consumers:        # score --live: no time limit
@@ -209,21 +225,24 @@ class ReplayNode(Node):
         self._ready_at = now + GRACE_S
         return False
 
-    def _tick(self):
+    def _tick(self) -> None:
         now = time.monotonic()
         if not self._consumers_ready(now):
             self._wall0 = now           # the recording's time starts when the replay does
             return
+        assert self._iter is not None           # _open made it, with _next
         while self._next is not None:
             schema, channel, message = self._next
             due = self._wall0 + (message.log_time - self._t0) / 1e9 / self.rate
             if due > now:
                 return
             is_block = channel.topic == self.vib_topic
-            if is_block and not self.flow.may_send():
-                if self._held_since is None:
-                    self._held_since = now
-                return
+            if is_block:
+                assert self.flow is not None   # made for the vibration topic
+                if not self.flow.may_send():
+                    if self._held_since is None:
+                        self._held_since = now
+                    return
             if self._held_since is not None:
                 # keep the recording's own pace after a hold: shift the schedule
                 self._wall0 += now - self._held_since
@@ -231,6 +250,7 @@ class ReplayNode(Node):
                 self._held_since = None
             self._publisher(schema, channel).publish(bytes(message.data))
             if is_block:
+                assert self.flow is not None   # made for the vibration topic
                 stamp = cdr_stamp_ns(message.data)
                 if stamp is not None:
                     self.flow.sent(stamp)
@@ -251,17 +271,17 @@ class ReplayNode(Node):
             else:   # consumers in other processes get up to 5 s to acknowledge the tail
                 self.flow.shutdown_when_drained(5.0)
 
-    def close(self):
+    def close(self) -> None:
         if self._file:
             self._file.close()
             self._file = None
 
 
-def parse_args(argv, prog="gear-sim replay"):
+def parse_args(argv: Sequence[str], prog: str = "gear-sim replay") -> argparse.Namespace:
     return replay_parser(prog).parse_args(argv)
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
     prog = "gear-sim replay" if argv and argv[0].startswith("gear-sim") else "replay"
     args = parse_args(own_args(argv, prog), prog)

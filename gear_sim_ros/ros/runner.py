@@ -2,20 +2,26 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
+from collections.abc import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, NoReturn
 
 import rclpy
 
 from .. import stopping
 from ..errors import GearSimError
 
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
 #: start-up lines of nodes being built: held until every node of the process is
 #: built, so that bad input to the last one is the only line printed
-_held: list | None = None
+_held: list[tuple[Node, str]] | None = None
 
 
-def announce(node, text: str) -> None:
+def announce(node: Node, text: str) -> None:
     """Log a node's start-up line, once every node of the process has been built."""
     if _held is None:
         node.get_logger().info(text)
@@ -28,7 +34,8 @@ def _one_line(e: BaseException) -> str:
     return text[0] if text else type(e).__name__
 
 
-def run(node_factories, argv=None, prog="gear_sim_ros"):
+def run(node_factories: Iterable[Callable[[], Node]], argv: list[str] | None = None,
+        prog: str = "gear_sim_ros") -> int:
     """Init rclpy, build the nodes, spin them, and shut down cleanly on Ctrl-C or
     SIGTERM (each node's ``close()`` runs first, so a recorder finishes its
     file). Returns an exit code: 0, 2 for bad input (one line on stderr), or
@@ -50,7 +57,7 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
         print(f"{prog}: error: {_rcl_reason(e)}", file=sys.stderr)
         return 2
     global _held
-    nodes = []
+    nodes: list[Node] = []
     code = 0
     executor = SingleThreadedExecutor()
     try:
@@ -81,10 +88,8 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
             raise
     finally:
         _held = None
-        try:
+        with contextlib.suppress(Exception):
             executor.shutdown(timeout_sec=1.0)
-        except Exception:
-            pass
         for n in reversed(nodes):
             # after bad input nothing ran: a node may take back what it made
             close = getattr(n, "abandon", None) if code == 2 else None
@@ -92,10 +97,8 @@ def run(node_factories, argv=None, prog="gear_sim_ros"):
             if close:
                 c = close()
                 code = max(code, c or 0)
-            try:
+            with contextlib.suppress(Exception):
                 n.destroy_node()
-            except Exception:
-                pass
         rclpy.try_shutdown()
     return code
 
@@ -108,7 +111,8 @@ def _rcl_reason(e: Exception) -> str:
     return text.strip(" ,") or type(e).__name__
 
 
-def node_main(name: str, node_factories, argv=None) -> int:
+def node_main(name: str, node_factories: Iterable[Callable[[], Node]],
+              argv: Sequence[str] | None = None) -> int:
     """``main()`` of a ROS executable: ``--help`` (before ``--ros-args``) prints
     the node's parameters; otherwise the nodes run until Ctrl-C or SIGTERM.
 
@@ -128,7 +132,7 @@ def node_main(name: str, node_factories, argv=None) -> int:
     return code
 
 
-def own_args(argv: list, prog: str) -> list:
+def own_args(argv: list[str], prog: str) -> list[str]:
     """The arguments of ``argv`` (after the program name) that are not ROS arguments;
     a missing or malformed ``--params-file``, or a bad ``-p``, ends the process with
     one line and exit 2."""
@@ -140,7 +144,7 @@ def own_args(argv: list, prog: str) -> list:
         exit_now(2)
 
 
-def exit_now(code: int) -> None:
+def exit_now(code: int) -> NoReturn:
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)

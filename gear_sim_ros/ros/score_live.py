@@ -18,8 +18,9 @@ import shlex
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from rclpy.node import Node
@@ -118,9 +119,10 @@ def score_case_live(executor: Any, command: list[str], path: str, name: str,
 
 
 def run_live(dataset_dir: str | os.PathLike, command: str, out_dir: str,
-             proto: Protocol = Protocol(), *, rate: float = 50.0,
+             proto: Protocol | None = None, *, rate: float = 50.0,
              say: Callable[[str], object] = lambda m: None) -> dict:
     """Score a live detector command over a dataset; the report goes to ``out_dir``."""
+    proto = proto or Protocol()
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -157,8 +159,9 @@ def run_live(dataset_dir: str | os.PathLike, command: str, out_dir: str,
             starts = np.array([int(round(g["t_start_s"] * fs)) for g in got], dtype=np.int64)
             ends = np.array([int(round(g["t_end_s"] * fs)) for g in got], dtype=np.int64)
             onset = case_onset(r)
-            result = {command: {"scores": [g.get("score", float("nan")) for g in got],
-                                "alarms": [bool(g.get("alarm", 0.0)) for g in got]}}
+            result: dict[str, dict[str, Any]] = {
+                command: {"scores": [g.get("score", float("nan")) for g in got],
+                          "alarms": [bool(g.get("alarm", 0.0)) for g in got]}}
             if not got:
                 result = {command: {"error": f"{r['case_id']}: the detector published no "
                                              f"row on {T.ALARM.name}"}}

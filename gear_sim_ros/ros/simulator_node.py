@@ -22,8 +22,11 @@ The node paces on the steady (wall) clock; the plain module
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -49,7 +52,7 @@ from ..parameters import (
 from ..physics.simulator import GearboxSimulator
 from ..physics.stream import VibrationStream
 from ..table import stamp_ns
-from .bus import TeePublisher
+from .bus import LocalBus, TeePublisher
 from .flow import FlowProducer
 from .messages import (
     FloatTable,
@@ -63,6 +66,11 @@ from .messages import (
 from .params import declare, declare_model
 from .qos import qos_of
 from .runner import announce, node_main
+
+if TYPE_CHECKING:
+    from rclpy.parameter import Parameter
+
+    from ..physics.model import Condition
 
 #: the tables of the two sample streams (the registry's columns; the angles travel with
 #: the vibration)
@@ -83,7 +91,7 @@ class SimulatorNode(Node):
     handed to the consumers in this process, synchronously (lossless).
     """
 
-    def __init__(self, name: str = NODE, bus=None, **kwargs):
+    def __init__(self, name: str = NODE, bus: LocalBus | None = None, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         cfg = self._declare_parameters()
         scenario_path = self.get_parameter("scenario_file").value
@@ -100,7 +108,7 @@ class SimulatorNode(Node):
         self.duration_s = float(self.get_parameter("duration_s").value)
         self.wait_for = int(self.get_parameter("wait_for_subscribers").value)
         self._waiting_since = time.monotonic() if self.wait_for else None
-        self._grace_until = None
+        self._grace_until: float | None = None
         self._said_waiting = False
         self._started = False
         self.finished = False
@@ -114,7 +122,7 @@ class SimulatorNode(Node):
         self._make_publishers(bus)
         # consumers in other processes that acknowledge blocks hold the stream back
         self.flow = FlowProducer(self, T.VIBRATION.name)
-        self._proposed = None
+        self._proposed: tuple[Condition, dict[str, Any]] | None = None
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
@@ -123,12 +131,12 @@ class SimulatorNode(Node):
         self._anchor_index = 0
         self.blocks = 0
         self.max_lag_s = 0.0
-        self._behind_since = None
-        self._held_by = None            # consumer that held the stream at the last tick
+        self._behind_since: float | None = None
+        self._held_by: str | None = None  # consumer that held the stream at the last tick
         self._cpu0 = (time.process_time(), time.monotonic(), 0)
         self._rtf_achieved = float("nan")
         self._cpu = float("nan")
-        self._t_start = None
+        self._t_start: float | None = None
         self._cpu_start = 0.0
         self._announced = False
         self._said_contact_loss = False
@@ -160,7 +168,7 @@ class SimulatorNode(Node):
             values.setdefault(group, {})[key] = self.get_parameter(s.name).value
         return parse_parameters(values, "parameters of " + self.get_name())
 
-    def _make_publishers(self, bus) -> None:
+    def _make_publishers(self, bus: LocalBus | None) -> None:
         """The simulator's topics (each also handed to ``bus``'s consumers, if any)."""
         def pub(cls: type, topic: T.Topic) -> TeePublisher:
             return TeePublisher(self, cls, topic.name, qos_of(topic), bus)
@@ -175,7 +183,7 @@ class SimulatorNode(Node):
         self.pub_diag = pub(DiagnosticArray, T.DIAGNOSTICS)
 
     # --- parameters -------------------------------------------------------------
-    def _validate(self, params) -> SetParametersResult:
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
         """One check per value: rclpy's own against the descriptor's range (the edge),
         then the model's (a condition) or the table's (a stream parameter)."""
         changes = {}
@@ -195,7 +203,7 @@ class SimulatorNode(Node):
                 return SetParametersResult(successful=False, reason=str(e))
         return SetParametersResult(successful=True)
 
-    def _apply(self, params):
+    def _apply(self, params: list[Parameter]) -> None:
         if self._proposed is not None:
             cond, changes = self._proposed
             self._proposed = None
@@ -221,7 +229,7 @@ class SimulatorNode(Node):
             return 0.001
         return max(self.block_size / self.fs / self.rtf, TICK_MIN_S)
 
-    def _reanchor(self):
+    def _reanchor(self) -> None:
         self._anchor_wall = time.monotonic()
         self._anchor_index = self.sim.sample_index
 
@@ -230,7 +238,7 @@ class SimulatorNode(Node):
             return self.sim.sample_index
         return self._anchor_index + int((time.monotonic() - self._anchor_wall) * self.rtf * self.fs)
 
-    def _tick(self):
+    def _tick(self) -> None:
         if self.finished:
             return
         if self._waiting_since is not None:
@@ -292,7 +300,7 @@ class SimulatorNode(Node):
         else:
             self._behind_since = None
 
-    def _publish_clock(self):
+    def _publish_clock(self) -> None:
         """/clock: the simulated time after the last block published."""
         self.pub_clock.publish(ClockMsg(clock=time_msg(stamp_ns(self.sim.sample_index,
                                                                  self.fs))))
@@ -302,7 +310,7 @@ class SimulatorNode(Node):
             return f"held back by consumer {self._held_by}"
         return f"cannot keep up with real_time_factor {self.rtf:g}"
 
-    def _finish(self):
+    def _finish(self) -> None:
         self.finished = True
         self._publish_clock()
         self.announce_end()
@@ -310,7 +318,7 @@ class SimulatorNode(Node):
         # consumers in other processes get up to 5 s to acknowledge the tail
         self.flow.shutdown_when_drained(5.0)
 
-    def announce_end(self):
+    def announce_end(self) -> None:
         """The stream's end, latched, so a lost tail is seen too: blocks published,
         first and end (exclusive) sample index."""
         if self._announced:
@@ -334,22 +342,22 @@ class SimulatorNode(Node):
                 + f", process CPU {cpu * 100:.1f} % of one core"
                 + (f"; waited for consumers at {held} tick(s)" if held else ""))
 
-    def close(self):
+    def close(self) -> int:
         """On Ctrl-C / SIGTERM: announce the end (best effort) and say what was streamed."""
         if not self.finished and self._started:
-            try:
+            # the context may be shut down already: local consumers still got the end
+            with contextlib.suppress(Exception):
                 self.announce_end()
-            except Exception:
-                pass            # the context is already shut down: local consumers still got it
             print(f"simulator: {self.summary()}", file=sys.stderr)
         return 0
 
-    def publish_block(self, n: int):
+    def publish_block(self, n: int) -> None:
         sb = self.stream.next_block(n)
         b = sb.block
         if self.sim.contact_loss_samples and not self._said_contact_loss:
             self._said_contact_loss = True
             first = self.sim.first_contact_loss_index
+            assert first is not None            # set with the first sample lost
             self.get_logger().warning(
                 f"contact loss: the mesh force went negative from sample {first} "
                 f"(t = {first / self.fs:.4f} s) on; the model does not let the teeth separate, "
@@ -377,7 +385,7 @@ class SimulatorNode(Node):
         self.blocks += 1
 
     # --- diagnostics -------------------------------------------------------------
-    def _diagnostics(self):
+    def _diagnostics(self) -> None:
         cpu0, wall0, idx0 = self._cpu0
         cpu1, wall1, idx1 = time.process_time(), time.monotonic(), self.sim.sample_index
         if wall1 > wall0:
@@ -412,7 +420,7 @@ class SimulatorNode(Node):
         self.pub_diag.publish(diagnostic_array(self, [stream, cond]))
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     return node_main("simulator", [SimulatorNode], argv)
 
 

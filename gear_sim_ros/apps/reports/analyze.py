@@ -176,7 +176,7 @@ def trends_figure(path: Path, rec: Recording, gaps: Sequence[Mapping[str, Any]],
             rows.append(None)
         rows.append(r)
     t = np.array([np.nan if r is None else 0.5 * (r.t_start_s + r.t_end_s) for r in rows])
-    for ax, name in zip(axes, TREND_INDICATORS):
+    for ax, name in zip(axes, TREND_INDICATORS, strict=True):
         v = np.array([np.nan if r is None or name not in r.values else r.values[name][ch]
                       for r in rows], dtype=float)
         ax.plot(t, v, ".-", lw=0.8)

@@ -21,10 +21,11 @@ from ..score_report import SPLITS, build_report
 
 
 def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_dir: str,
-                proto: Protocol = Protocol(), *, workers: int | None = None,
+                proto: Protocol | None = None, *, workers: int | None = None,
                 scheduler: str | None = None,
                 say: Callable[[str], object] = lambda m: None) -> dict:
     """Score ``detectors`` over a dataset; writes the report into ``out_dir``."""
+    proto = proto or Protocol()
     from ...dataset import load
     from ..engine import Engine
     proto.check()
@@ -58,9 +59,8 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
     with Engine(workers=workers, scheduler=scheduler) as engine:
         say(f"scoring {len(rows)} cases x {len(detectors)} detector(s) on "
             f"{engine.describe()}")
-        done = 0
-        for o in engine.map(score_case, jobs, keys=[j["case_id"] for j in jobs]):
-            done += 1
+        for done, o in enumerate(engine.map(score_case, jobs,
+                                            keys=[j["case_id"] for j in jobs]), 1):
             if not o.ok:
                 raise ScoreError(f"{jobs[o.index]['case_id']}: {o.error}")
             r = rows[o.index]
@@ -172,7 +172,7 @@ def _plots(report: dict, out: Path) -> None:
         pts = [(r["severity"], r["delay_s"]) for r in report["cases"]
                if r["detector"] == n and r["delay_s"] is not None]
         if pts:
-            x, y = zip(*pts)
+            x, y = zip(*pts, strict=True)
             axes[1].plot(x, y, "o", ms=4, alpha=0.7, label=n)
     axes[1].set(xlabel="severity after the onset", ylabel="detection delay, s",
                 title="delay from the first window wholly after the onset")
@@ -194,7 +194,7 @@ def _plots(report: dict, out: Path) -> None:
     fig.savefig(out / "scores.png", dpi=110)
     plt.close(fig)
     fig, axes = plt.subplots(1, len(det), figsize=(3.6 * len(det), 3.6), squeeze=False)
-    for ax, (n, d) in zip(axes[0], det.items()):
+    for ax, (n, d) in zip(axes[0], det.items(), strict=True):
         for sev, r in d["roc_by_severity"].items():
             auc_s = d["auc_by"]["severity"].get(sev)
             ax.plot(r["fpr"], r["tpr"], label=f"{float(sev):.0%} (AUC {_fmt(auc_s, '.2f')})")

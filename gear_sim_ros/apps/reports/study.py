@@ -89,7 +89,7 @@ def fig1_mesh_stiffness(path: Path, cfg: SimConfig) -> None:
     p, cond, g = cfg.params, cfg.condition, cfg.params.geometry
     fn0 = nominal_normal_load(p, cond)
     fig, ax = plt.subplots(figsize=(9, 3.8))
-    for s, c in zip(SEVERITIES, ("k", "tab:orange", "tab:red")):
+    for s, c in zip(SEVERITIES, ("k", "tab:orange", "tab:red"), strict=True):
         t = build_mesh_table(g, k0=p.k0, friction_model="none", lubricant=cond.lubricant,
                              pinion_speed=cond.speed, normal_load=fn0, severity=s,
                              broken_tooth=int(cond.broken_tooth), per_mesh=p.table_per_mesh)
@@ -211,7 +211,7 @@ def _mark_broken_tooth(ax: Any, r: CaseResult, cond: Condition) -> None:
     m = r.broken_in_mesh.astype(int)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], m, [0]])))
     dt = t[1] - t[0]
-    for a, b in zip(edges[::2], edges[1::2]):
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
         ax.axvspan(t[a], t[b - 1] + dt, color="tab:red", alpha=0.12, lw=0)
         ax.text(t[a], 0.98, f" tooth {int(cond.broken_tooth)} in mesh", fontsize=8,
                 va="top", color="tab:red", transform=ax.get_xaxis_transform())

@@ -137,7 +137,7 @@ def claim_map_by_shape_figure(path: Path, shapes: Mapping[str, list], channel: s
     """The claims against severity, a grid per breakage shape."""
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(len(shapes), 1, figsize=(10, 2.3 * len(shapes) + 0.6))
-    for ax, (shape, rows) in zip(np.atleast_1d(axes), shapes.items()):
+    for ax, (shape, rows) in zip(np.atleast_1d(axes), shapes.items(), strict=True):
         _claim_grid(ax, rows, title=f"breakage shape {shape}: each claim at each severity")
     fig.suptitle(f"Claims against severity, per breakage shape ({channel})")
     fig.tight_layout()
@@ -282,7 +282,7 @@ def _claim_grid(ax: Any, rows: list[dict], title: str = "", groups: bool = False
         ax.set_yticks(np.arange(n_claims) + 0.5, claim_labels, fontsize=8)
         ax.set_xticks(np.arange(n_cols) + 0.5, labels, fontsize=7, rotation=90)
         value_ticks = ax.get_xticklabels()
-    for t, d in zip(value_ticks, defaults):
+    for t, d in zip(value_ticks, defaults, strict=True):
         if d:
             t.set_fontweight("bold")
     ax.tick_params(length=0)
