@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>gear_sim_ros</name>
-  <version>0.3.0</version>
+  <version>0.4.0</version>
   <description>Physics-based virtual helical gearbox (10-DOF model with tooth breakage and friction) that streams virtual accelerometer data over ROS 2.</description>
   <maintainer email="gear-sim-ros@users.noreply.github.com">gear_sim_ros developers</maintainer>
   <license>Apache-2.0</license>
@@ -22,7 +22,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- Not declared here, from pip after rosdep (see README): numba (the compiled
+  <!-- Not declared here, from pip after rosdep (see the docs, ROS user): numba (the compiled
        integrator kernel), mcap and mcap-ros2-support (recordings). rosdep has no key
        for the mcap packages, and its python3-numba key resolves on Debian and on
        Ubuntu bionic and focal only: on Jazzy's Ubuntu 24.04 it would stop

@@ -45,7 +45,7 @@ if ament_build:
 
 setup(
     name=package_name,
-    version="0.3.0",
+    version="0.4.0",
     packages=find_packages(exclude=["test"]),
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
@@ -56,7 +56,7 @@ setup(
     ],
     # numba: the compiled integrator kernel; matplotlib: the study's figures;
     # PyYAML: the parameters file; mcap (+ its ROS 2 decoder): recordings
-    # (see README, "Dependencies")
+    # (see the docs, development: dependencies)
     install_requires=["setuptools", "numpy", "scipy", "numba", "matplotlib", "PyYAML",
                       "mcap>=1.6", "mcap-ros2-support"],
     extras_require={
@@ -65,14 +65,17 @@ setup(
         "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
         # gear-sim dataset: Dask distributed (local or existing cluster), pyarrow (the
         # Parquet manifest and columns), tqdm (the progress bar); an extra, not a default:
-        # the simulator and the pipeline do not need them (README, "Datasets")
+        # the simulator and the pipeline do not need them (docs: datasets)
         "dataset": DATASET,
         # the tests also build the package the ament way and read recordings
         # with an independent implementation
         # wheel: lets the packaging test build the package without fetching build tools
         # ruff: pyflakes, pycodestyle and isort rules (ruff.toml), run by the test command
         # mypy (+ PyYAML's stubs): the type check of the plain modules (mypy.ini)
+        # mkdocs (+ mkdocstrings' Python handler): the docs site, built strict by the
+        # test command so a broken link or reference fails it
         "test": ["pytest", "ruff", "mypy", "types-PyYAML", "rosbags", "wheel", "colcon-core",
+                 "mkdocs>=1.6", "mkdocstrings[python]>=0.26",
                  "colcon-ros", "colcon-python-setup-py",
                  "colcon-package-selection", "colcon-library-path",
                  # the dataset tests run on a local Dask cluster

@@ -1,6 +1,6 @@
 # Demo scenario: a tooth breaks in two stages (times in simulated seconds), measured as
 # in the field: with sensor noise and a mild random load.
-# Used by the README's quick start: gear-sim pipeline ... -p scenario_file:=config/demo_scenario.yaml
+# Used by the quick start (README, docs: pip user): gear-sim pipeline ... -p scenario_file:=config/demo_scenario.yaml
 # Noise-free, the same run is one parameter away:
 #   -p scenario_file:=config/demo_scenario_noise_free.yaml
 #

@@ -18,7 +18,7 @@ gear_simulator:
     coulomb_mu_mode: mean_ehl  # the coulomb model's mu: mean_ehl (the mean EHL mu over the path of contact at the operating point, the paper's choice) | fixed (coulomb_mu below)
     coulomb_mu: 0.05        # used when coulomb_mu_mode is fixed: a typical mean mu of lubricated steel gears (0.03..0.1)
     sensor_noise_ms2: 0.0   # white noise RMS added to each accelerometer, m/s^2 (0: noise-free)
-    # non-stationary operation (README, "Non-stationary operation"); all 0: a constant operating point
+    # non-stationary operation (docs: non-stationary operation); all 0: a constant operating point
     speed_ramp_s: 0.0               # a speed_rpm change steps the set point (today's drive); a run-up is a scenario step {speed_rpm: 3000, speed_ramp_s: 10}
     speed_fluctuation_rpm: 0.0      # no set-point fluctuation unless asked for
     speed_fluctuation_period_s: 10.0  # when asked for: a slow drift, far below the 2 Hz speed loop, so the drive follows it
@@ -42,7 +42,7 @@ gear_simulator:
 
     # --- values the paper does not give ----------------------------------------------
     model:
-      k0: 1.07e+10                    # N/m^2, normal stiffness per unit line length: ISO 6336 c' = 13 N/(mm um), c_gamma = c'(0.75 eps_a + 0.25), / (b eps_a / cos beta_b); ISO's c' and c_gamma are transverse-plane values per face width, and read as normal stiffness they would give c_gamma / (eps_a cos beta_b) = 1.30e+10 (22 % more): kept until the standard's text is checked (README, "The model")
+      k0: 1.07e+10                    # N/m^2, normal stiffness per unit line length: ISO 6336 c' = 13 N/(mm um), c_gamma = c'(0.75 eps_a + 0.25), / (b eps_a / cos beta_b); ISO's c' and c_gamma are transverse-plane values per face width, and read as normal stiffness they would give c_gamma / (eps_a cos beta_b) = 1.30e+10 (22 % more): kept until the standard's text is checked (docs: the model)
       mesh_damping_ratio: 0.05       # published lumped models use 0.03..0.1; c = 2 zeta sqrt(K_m m_e)
       bearing_stiffness_pinion: [1.0e+8, 1.0e+8, 1.0e+8]   # N/m in x (OLOA), y (LOA), z (axial): lumped models use 1e+8..1e+9; equal in x, y, z for want of a source (so z is exactly tan(beta_b) y)
       bearing_stiffness_gear: [1.0e+8, 1.0e+8, 1.0e+8]

@@ -1,4 +1,4 @@
-# Run-up with torque ripple (times in simulated seconds; README, "Non-stationary operation"):
+# Run-up with torque ripple (times in simulated seconds; docs: non-stationary operation):
 #   gear-sim pipeline --ros-args -p duration_s:=20.0 -p scenario_file:=config/runup_scenario.yaml \
 #       -p output:=runup.mcap -p overwrite:=true && gear-sim analyze runup.mcap --out runup_report
 # A piecewise-linear profile: from the configured 1500 rpm down to 1000 rpm in 1 s, a

@@ -15,7 +15,7 @@ Layers, lowest first (imports run downwards only; ``test/test_layers.py``):
 Only :mod:`.ros` imports rclpy.
 """
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"
 
 __all__ = ["__version__", "analysis", "apps", "cli_parser", "config", "dataset", "errors",
            "flow_window", "parameters", "physics", "recording", "ros", "stopping", "table",

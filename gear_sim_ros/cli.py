@@ -39,7 +39,7 @@ def _study_parser(p: argparse.ArgumentParser) -> None:
                         "breakage shape), bearing stiffness, load, viscosity and speed for "
                         "the three friction models, and map where each claim of the paper "
                         "holds (claim_map.csv/.png/.md, sweep_cases.csv, sweeps.json, "
-                        "convergence.csv, figures; README, \"Sweeps\")")
+                        "convergence.csv, figures; docs: the paper's study, sweeps)")
     p.add_argument("--workers", type=int, metavar="N",
                    help="with --sweeps: worker processes of the local Dask cluster "
                         "(default: the core count; 0: in this process, without Dask)")
@@ -64,7 +64,7 @@ def _bench_parser(p: argparse.ArgumentParser) -> None:
 
 def _dataset_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("spec", help="dataset spec (YAML: grid and/or random design, scenario, "
-                   "duration, channels, formats; README, \"Datasets\")")
+                   "duration, channels, formats; docs: datasets)")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="dataset folder (created; a re-run resumes it; with --scheduler, a "
                         "path every worker can write)")
@@ -91,7 +91,7 @@ def _score_parser(p: argparse.ArgumentParser) -> None:
                         "worker), repeatable; default: the baselines " + ", ".join(BASELINES))
     p.add_argument("--live", metavar="CMD",
                    help="a ROS 2 detector node command, started afresh per case, the case "
-                        "replayed into it (README, 'Scoring a detector'); scored alone")
+                        "replayed into it (docs: scoring a detector); scored alone")
     p.add_argument("--out", default="score_out", metavar="DIR",
                    help="report folder (default: %(default)s)")
     p.add_argument("--channel", default=d.channel, help="channel of the baselines "

@@ -3,7 +3,7 @@
 DDS gives no lossless delivery under backpressure: RELIABLE + KEEP_LAST(n)
 overwrites what a subscriber more than ``n`` messages behind has not yet
 acknowledged, and KEEP_ALL makes ``publish`` block and then fail (see
-README, "Guarantees"). So the package's own consumers acknowledge at the
+docs: guarantees). So the package's own consumers acknowledge at the
 application level what they have processed, and a producer never publishes
 a block more than ``window`` blocks past the slowest of them. With ``window``
 well below the queue depth, no queue can overflow: lossless by construction.

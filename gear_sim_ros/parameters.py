@@ -8,7 +8,7 @@ This module sits at the bottom layer (it imports nothing of the package but
 * the config and scenario readers know the keys and groups from it;
 * the ROS nodes build their descriptors (ranges, read-only) and their
   ``--help`` from it, and validate ``ros2 param set`` with :func:`check_value`;
-* the README's parameter tables are checked against it (``test/test_readme.py``).
+* the documentation's parameter reference is generated from it (``docs/hooks.py``).
 
 Names carry their unit (``speed_rpm``, ``sensor_noise_ms2``); the model works in
 SI inside, and ``si`` is the factor from the parameter's unit to SI. Defaults
@@ -156,7 +156,7 @@ CONDITION = (
               hint="for the mean EHL mu, the paper's choice: coulomb_mu_mode mean_ehl"),
     ParamSpec("sensor_noise_ms2", float, "white noise added to each accelerometer, m/s^2 RMS",
               0.0, 1e4, unit="m/s^2", field="sensor_noise"),
-    # --- non-stationary operation (README, "Non-stationary operation") ---
+    # --- non-stationary operation (docs: non-stationary operation) ---
     ParamSpec("speed_ramp_s", float, "a change of speed_rpm ramps the drive's set point "
               "linearly from its current value to the new one over this time, s (0: a step)",
               0.0, 3600.0, unit="s", field="speed_ramp"),
@@ -297,7 +297,7 @@ STREAM = (
               "published, so the stream starts in steady state (stamps count from the start)",
               0.0, 60.0, read_only=True, default=0.5, unit="s"),
     ParamSpec("fast_path", bool, "replay the periodic steady state once the RK4 solution "
-              "repeats over a period (false: RK4 throughout; see README, Benchmarks)",
+              "repeats over a period (false: RK4 throughout; see the docs, benchmarks)",
               read_only=True, default=True),
     ParamSpec("wait_for_subscribers", int, "hold the stream until this many subscribers of "
               "gearbox/vibration are matched (at most 10 s), so none misses the start",
@@ -347,7 +347,7 @@ DIAGNOSTICS = (
 #: the diagnostics' limits, for the plain analysis engine's own checks
 DIAGNOSTICS_BY_NAME = {s.name: s for s in DIAGNOSTICS}
 
-#: the example detector node's parameters (gear-sim detector; README, "Scoring a detector")
+#: the example detector node's parameters (gear-sim detector; docs: scoring a detector)
 DETECTOR = (
     ParamSpec("window_s", float, "window length, s", 0.05, 60.0, default=1.0, unit="s"),
     ParamSpec("hop_s", float, "time between windows, s", 0.01, 600.0, default=0.5, unit="s"),

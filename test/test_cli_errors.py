@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gear_sim_ros import __version__
+
 ROOT = Path(__file__).resolve().parents[1]
 BLOCK = 512
 
@@ -274,5 +276,5 @@ def test_a_recording_of_a_newer_format_is_one_line_naming_its_maker(tmp_path):
     r = gear_sim("analyze", str(rec), "--out", "o", cwd=tmp_path)
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1, r.stderr
-    assert "stream format 99" in lines[0] and "gear_sim_ros 0.3" in lines[0]
+    assert "stream format 99" in lines[0] and f"gear_sim_ros {__version__}" in lines[0]
     assert not (tmp_path / "o").exists()

@@ -65,10 +65,12 @@ class StreamAccount:
         self.announced_end_ns: int | None = None
 
     def condition(self, cols: Mapping[str, np.ndarray]) -> None:
+        """Take the sample rate from a condition row, if it is not known yet."""
         if self.gaps.sample_rate is None and "sample_rate_hz" in cols:
             self.gaps.sample_rate = float(cols["sample_rate_hz"][0])
 
     def block(self, stamp: int, width: int) -> None:
+        """Count one block (its first sample's stamp [ns] and width), and any gap before it."""
         self.blocks += 1
         if self.first is None:
             self.first = stamp
@@ -79,6 +81,7 @@ class StreamAccount:
             self.end_ns = stamp + int(round(width * 1e9 / self.gaps.sample_rate))
 
     def end(self, cols: Mapping[str, np.ndarray]) -> None:
+        """Take the producer's announced end (a ``gearbox/stream_end`` row)."""
         fs = float(cols["sample_rate_hz"][0])
         if self.gaps.sample_rate is None:
             self.gaps.sample_rate = fs
@@ -97,6 +100,7 @@ class StreamAccount:
         return self.gaps.gaps == 0 and self.lost_tail == 0
 
     def describe(self) -> str:
+        """What arrived, in words (blocks, gaps, missing samples, a lost tail)."""
         text = (f"{self.blocks} blocks, {self.gaps.gaps} gap(s) ({self.missing} samples "
                 "missing)")
         if self.lost_tail:

@@ -174,6 +174,8 @@ class NA4History:
     variances: list = field(default_factory=list)
 
     def update(self, residual: np.ndarray) -> np.ndarray:
+        """NA4 of the residual ``(channels, n)`` against the mean residual variance so far
+        (this one included)."""
         d = residual - residual.mean(axis=-1, keepdims=True)
         d2 = d * d
         var = np.mean(d2, axis=-1)
@@ -182,6 +184,7 @@ class NA4History:
         return np.mean(d2 * d2, axis=-1) / (mean_var * mean_var)
 
     def reset(self) -> None:
+        """Forget the history: the next residual starts a new baseline."""
         self.variances.clear()
 
 
@@ -189,6 +192,8 @@ class NA4History:
 
 @dataclass
 class GearSpec:
+    """The tooth counts that place the mesh lines: the pinion's (the shaft of the fault) and
+    the gear's."""
     teeth_pinion: int
     teeth_gear: int
 
@@ -222,6 +227,8 @@ class IndicatorEngine:
         self.na4 = NA4History()
 
     def names(self, with_tsa: bool = True) -> list[str]:
+        """The indicator names of :meth:`compute`, in order (the TSA metrics only
+        ``with_tsa``)."""
         out = ["rms", "kurtosis", "crest_factor"]
         for k in range(1, self.n_harmonics + 1):
             out.append(f"mesh_{k}")
@@ -233,6 +240,8 @@ class IndicatorEngine:
         return out
 
     def check_window(self, n: int, fs: float, shaft_hz: float) -> None:
+        """AnalysisError if ``n`` samples at ``fs`` cannot resolve the sidebands at
+        ``shaft_hz``."""
         slow = self.gear.slower_shaft_hz(shaft_hz)
         need = minimum_window(slow)
         if n / fs < need * (1 - 1e-9):

@@ -57,6 +57,7 @@ def speed_variation(angle: np.ndarray, part: float = SPEED_VARIATION_PART) -> fl
 
 @dataclass
 class WindowResult:
+    """The indicators of one window: its times, the shaft rate used, every value per channel."""
     t_start_s: float                 # s, first sample of the window
     t_end_s: float                   # s, one past the last sample
     shaft_hz: float               # shaft rate used (from the angle column or given)
@@ -80,11 +81,15 @@ class WindowResult:
 
 @dataclass
 class MonitorEvents:
+    """What one block fed to the monitor gave: finished windows and gaps found."""
     results: list = field(default_factory=list)
     gaps: list = field(default_factory=list)       # (stamp_ns, missing samples)
 
 
 class WindowedMonitor:
+    """Windows of ``window_s`` every ``hop_s`` over a stream of blocks, their indicators
+    computed as the diagnostics node and ``gear-sim analyze`` report them; a gap restarts
+    the windows (none spans it)."""
     def __init__(self, gear: GearSpec, sample_rate: float | None, window_s: float = 1.0,
                  hop_s: float = 0.5, channels: Sequence[str] = ACC_CHANNELS,
                  window: str = "hann", n_harmonics: int = 3, n_sidebands: int = 3,

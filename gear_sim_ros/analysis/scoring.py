@@ -1,6 +1,6 @@
 """Scoring a detector against the known fault onset (no rclpy).
 
-The scoring protocol of ``gear-sim score`` (README, "Scoring a detector"), as
+The scoring protocol of ``gear-sim score`` (docs: scoring a detector), as
 plain functions over windows. A window is ``[start, end)`` in samples; a case
 has at most one onset (sample index, ``None`` for a healthy case).
 
@@ -84,6 +84,7 @@ class Delay:
     minimum_end: int | None        # sample: end of the first window holding a faulty sample
 
     def seconds(self, fs: float) -> float | None:
+        """The delay in s at ``fs`` (None: not detected)."""
         if self.detected_end is None or self.earliest_end is None:
             return None
         return (self.detected_end - self.earliest_end) / fs
@@ -97,6 +98,9 @@ class Delay:
 
 def detection_delay(starts: np.ndarray, ends: np.ndarray, alarms: np.ndarray,
                     onset: int) -> Delay:
+    """The delay from the end of the first window wholly after ``onset`` to the end of the
+    first window that alarms at or after it (windows ``starts`` to ``ends``, sample
+    indices)."""
     starts = np.asarray(starts, dtype=np.int64)
     ends = np.asarray(ends, dtype=np.int64)
     alarms = np.asarray(alarms, dtype=bool)

@@ -1,6 +1,6 @@
 """``gear-sim score``: a detector against the ground truth of a dataset (no rclpy).
 
-The protocol (README, "Scoring a detector"; every parameter is a
+The protocol (docs: scoring a detector; every parameter is a
 :class:`Protocol` field and a command-line option, printed at the top of
 every report):
 
@@ -86,6 +86,8 @@ PROTOCOL_SPECS = (
 
 @dataclass(frozen=True)
 class Protocol:
+    """The scoring protocol's numbers: windows, channel, the false-alarm target of the
+    calibration, the calibration share, NAB's window; printed at the top of every report."""
     window_s: float = float(cast(float, DIAGNOSTICS_BY_NAME["window_s"].default))
     hop_s: float = float(cast(float, DIAGNOSTICS_BY_NAME["hop_s"].default))
     channel: str = "pinion_y"
@@ -94,6 +96,7 @@ class Protocol:
     nab_window_s: float = 5.0
 
     def check(self) -> Protocol:
+        """This protocol, or ParameterError naming the first number out of its range."""
         for spec in PROTOCOL_SPECS:
             spec.check(getattr(self, spec.name))
         if self.channel not in ACC_COLUMNS:
@@ -101,8 +104,9 @@ class Protocol:
         return self
 
     def lines(self) -> list[str]:
+        """The protocol in words, as the reports print it."""
         return [
-            "Scoring protocol (gear-sim score; README, 'Scoring a detector'):",
+            "Scoring protocol (gear-sim score; docs: scoring a detector):",
             f"  windows: {self.window_s:g} s every {self.hop_s:g} s from sample 0; faulty "
             "when a window starts at or after the onset, healthy when it ends before; "
             "straddling windows count for the delay only",
@@ -201,6 +205,7 @@ def _as_score_alarm(out: Any, detector: str, case: str) -> tuple[float, bool | N
 
 # --- one case (runs on a worker) -----------------------------------------------------------
 def windows_of(samples: int, fs: float, proto: Protocol) -> tuple[np.ndarray, np.ndarray]:
+    """The windows' first and end (exclusive) samples over ``samples`` samples."""
     n = int(round(proto.window_s * fs))
     hop = int(round(proto.hop_s * fs))
     starts = np.arange(0, max(samples - n + 1, 0), hop, dtype=np.int64)
@@ -268,18 +273,22 @@ def splits(rows: Sequence[dict], fraction: float) -> dict[str, str]:
 
 
 def case_onset(row: dict) -> int | None:
+    """A case's fault onset from its manifest row (0: faulty from the start; None: healthy)."""
     if int(row.get("onset_sample", -1)) >= 0:
         return int(row["onset_sample"])
     return 0 if float(row.get("severity", 0.0)) > 0 else None
 
 
 def fault_severity(row: dict) -> float:
+    """The severity a case's fault starts with (its only one, for an onset)."""
     sev = row.get("onset_severities") or []
     return float(sev[0]) if len(sev) else float(row.get("severity", 0.0))
 
 
 @dataclass
 class CaseScore:
+    """One case scored: its row and split, the onset, the windows and their labels, and per
+    detector its scores and alarms (or its error)."""
     row: dict
     split: str
     onset: int | None

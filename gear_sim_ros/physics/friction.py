@@ -178,6 +178,7 @@ def operating_range(geom: GearGeometry, lub: Lubricant, pinion_speed: float,
 
 
 def check_friction_model(model: str) -> str:
+    """``model`` if it is one of :data:`FRICTION_MODELS`, else ParameterError."""
     if model not in FRICTION_MODELS:
         raise ParameterError("friction_model", model,
                              "one of " + ", ".join(repr(m) for m in FRICTION_MODELS))

@@ -159,6 +159,7 @@ def contact_length_table(geom: GearGeometry, severity: float = 0.0, broken_tooth
 
 
 def check_breakage_shape(shape: str) -> str:
+    """``shape`` if it is one of :data:`BREAKAGE_SHAPES`, else ParameterError."""
     if shape not in BREAKAGE_SHAPES:
         raise ParameterError("breakage_shape", shape,
                              "one of " + ", ".join(repr(m) for m in BREAKAGE_SHAPES))

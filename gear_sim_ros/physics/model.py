@@ -90,6 +90,7 @@ class ModelParams:
         return 1.0 / (self.sample_rate * self.substeps)
 
     def with_(self, **changes: Any) -> ModelParams:
+        """A copy with ``changes`` (field names and SI values), checked again."""
         return replace(self, **changes)
 
 
@@ -149,6 +150,7 @@ class Condition:
         return not (self.speed_fluctuation or self.load_ripple or self.load_noise)
 
     def check_for(self, geom: GearGeometry) -> Condition:
+        """This condition, or ParameterError if its broken tooth is not a tooth of ``geom``."""
         condition_specs(geom.teeth_pinion)[1].check(self.broken_tooth)
         return self
 
@@ -192,6 +194,7 @@ class Condition:
         return Condition.from_engineering(**current)
 
     def with_(self, **changes: Any) -> Condition:
+        """A copy with ``changes`` (field names and SI values), checked again."""
         return replace(self, **changes)
 
 

@@ -7,7 +7,7 @@ drawn from seeded generators in sample order, and every decision (a knot of the
 set point's trajectory, a table rebuild, the fast path's switch) is taken at a
 sample index that does not depend on the block sizes.
 
-Non-stationary operation (README, "Non-stationary operation"):
+Non-stationary operation (docs: non-stationary operation):
 
 * **The set point** Omega(t) of the drive is a ramp (a change of ``speed_rpm``
   goes linearly from the current set point to the new one over
@@ -76,7 +76,7 @@ ANTIALIAS_DELAY_SAMPLES = 8
 RK4_STABLE_OMEGA_H = 2.5
 
 #: the tables are rebuilt when the set point has moved by more than this fraction of
-#: the speed they were built at (README, "Non-stationary operation", for its error)
+#: the speed they were built at (docs: non-stationary operation, for its error)
 TABLE_REBUILD_FRACTION = 0.01
 #: at most this many samples between two knots of the set point's trajectory
 KNOT_SAMPLES = 256
@@ -122,6 +122,7 @@ class SimBlock:
         return (self.start_index + np.arange(self.n)) / self.sample_rate
 
     def column(self, name: str) -> np.ndarray:
+        """One column by name (an accelerometer channel or a ground-truth quantity), SI."""
         if name in ACC_COLUMNS:
             return self.acc[:, ACC_COLUMNS.index(name)]
         if name in BLOCK_TRUTH_COLUMNS:
@@ -131,6 +132,7 @@ class SimBlock:
 
     @staticmethod
     def concatenate(blocks: Iterable[SimBlock]) -> SimBlock:
+        """Consecutive blocks as one."""
         blocks = list(blocks)
         return SimBlock(blocks[0].start_index, blocks[0].sample_rate,
                         np.concatenate([b.acc for b in blocks]),
@@ -163,22 +165,27 @@ class SpeedProfile:
         return self.ramp_start + self.ramp_samples
 
     def ramping(self, i: int) -> bool:
+        """True while the set point ramps at sample ``i``."""
         return self.ramp_samples > 0 and i < self.ramp_end
 
     def ramp_value(self, i: int) -> float:
+        """The ramp's part of the set point at sample ``i`` [rad/s]."""
         if not self.ramping(i):
             return self.w_to
         return self.w_from + (self.w_to - self.w_from) * ((i - self.ramp_start)
                                                           / self.ramp_samples)
 
     def phase(self, i: int) -> float:
+        """The phase of the set point's fluctuation at sample ``i`` [rad]."""
         return self.phase0 + 2.0 * math.pi * (i - self.origin) / self.period
 
     def value(self, i: int) -> float:
+        """The set point at sample ``i`` [rad/s]."""
         w = self.ramp_value(i)
         return w + self.amp * math.sin(self.phase(i)) if self.amp else w
 
     def constant_from(self, i: int) -> bool:
+        """True if the set point stays constant from sample ``i`` on (no oscillation, no ramp)."""
         return not self.amp and not self.ramping(i)
 
     def next_knot(self, i: int) -> int | None:
@@ -232,7 +239,7 @@ class GearboxSimulator:
                  seed: int | None = 0, fast_path: bool = True,
                  table_tolerance: float = TABLE_REBUILD_FRACTION):
         self.params = params
-        #: replay the periodic steady state once reached (see :mod:`.periodic`);
+        #: replay the periodic steady state once reached (see :mod:`.fastpath`);
         #: False: RK4 throughout
         self.fast_path = bool(fast_path)
         self.table_tolerance = float(check_range("table_tolerance", table_tolerance, 0.0, 1.0))

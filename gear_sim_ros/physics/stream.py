@@ -35,6 +35,8 @@ class ScheduledChange:
 
 @dataclass
 class StreamBlock:
+    """A block of samples and the condition changes that took effect in it: ``(sample index,
+    condition, the coulomb model's mu)``."""
     block: SimBlock
     # (first sample index at which it holds, condition, coulomb mu in use) for
     # each change in this block: the mu of that condition's own tables, not the
@@ -43,6 +45,8 @@ class StreamBlock:
 
 
 class VibrationStream:
+    """A simulator's stream of blocks with scheduled condition changes applied at their exact
+    samples, and live changes (:meth:`propose`, :meth:`submit`) from the next block."""
     def __init__(self, sim: GearboxSimulator, schedule: Sequence[ScheduledChange] = ()):
         self.sim = sim
         self.schedule = sorted(schedule, key=lambda s: s.time)

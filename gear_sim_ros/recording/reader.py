@@ -26,6 +26,7 @@ MAGIC = b"\x89MCAP0\r\n"
 
 @dataclass
 class TopicInfo:
+    """One topic of a recording: its name, message type and message count."""
     topic: str
     type_name: str
     count: int

@@ -34,13 +34,21 @@ class OutputStream(Protocol):
     """What the writer needs of the binary file it writes into: a file opened ``"wb"``,
     or the ``stream`` given to it (a dataset case's hashing file)."""
 
-    def write(self, b: bytes, /) -> int: ...
+    def write(self, b: bytes, /) -> int:
+        """Write bytes; return how many."""
+        ...
 
-    def tell(self) -> int: ...
+    def tell(self) -> int:
+        """The position: the bytes written so far."""
+        ...
 
-    def flush(self) -> None: ...
+    def flush(self) -> None:
+        """Hand what is buffered to the operating system."""
+        ...
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Close the stream."""
+        ...
 
 
 def schema_text(type_name: str) -> str:
@@ -222,6 +230,8 @@ class McapWriter:
 
     def write(self, topic: str, data: bytes, log_time_ns: int,
               publish_time_ns: int | None = None) -> None:
+        """Write one serialised message of ``topic`` (declared with :meth:`add_channel`),
+        recorded at ``log_time_ns`` and sent at ``publish_time_ns`` (default: the same)."""
         if self._writer is None:
             self._open(log_time_ns)
         elif self.split and self._should_split(log_time_ns):

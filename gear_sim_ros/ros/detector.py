@@ -2,7 +2,7 @@
 
 :class:`DetectorNode` does the ROS side of a live detector: it subscribes to the
 vibration stream (and acknowledges blocks, so a replay or the simulator never
-runs ahead of it: nothing is lost, see README "Guarantees"), cuts the stream
+runs ahead of it: nothing is lost, see the docs, guarantees), cuts the stream
 into windows of ``window_s`` every ``hop_s``, calls :meth:`DetectorNode.detect`
 on each, and publishes one row per window on ``gearbox/alarm`` in the table
 convention: ``t_start_s``, ``t_end_s`` (stream time of the window), ``score``

@@ -43,6 +43,8 @@ def _fqn(namespace: str, name: str) -> str:
 
 
 class FlowProducer:
+    """The producer's side of flow control: hears the consumers' acknowledgements and says
+    whether one more block may go out (the simulator's and the replay's)."""
     def __init__(self, node: Node, stream_topic: str, window: int = FLOW_WINDOW) -> None:
         self.node = node
         self.window = FlowWindow(window)
@@ -85,16 +87,21 @@ class FlowProducer:
         self.node.create_timer(0.05, check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def sent(self, stamp_ns: int) -> None:
+        """Register a published block by its stamp [ns]."""
         self.window.sent(stamp_ns)
 
     def may_send(self) -> bool:
+        """True if one more block may be published now."""
         return self.window.may_send()
 
     def behind(self) -> tuple[str | None, int]:
+        """The slowest consumer and how many published blocks it has not acknowledged."""
         return self.window.behind()
 
 
 class FlowConsumer:
+    """A consumer's side of flow control: acknowledges the blocks its node has processed, so
+    that the producer waits for it (call :meth:`processed` after each block)."""
     def __init__(self, node: Node, stream_topic: str, every: int = 4) -> None:
         self.node = node
         # the node's name for the graph check, and something of this process:

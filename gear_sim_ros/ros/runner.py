@@ -118,7 +118,7 @@ def node_main(name: str, node_factories: Iterable[Callable[[], Node]],
 
     The process ends with ``os._exit`` once every node is closed and the
     output is flushed: interpreter finalisation after an rclpy shutdown can
-    crash in the DDS layer's destructors (see README, "Stopping"), and by then
+    crash in the DDS layer's destructors (see the docs, guarantees: stopping), and by then
     there is nothing left to do that it could lose.
     """
     argv = list(argv if argv is not None else sys.argv)
