@@ -62,8 +62,14 @@ class Mutation:
     original: str      # exact text, must occur exactly once in the file
     replacement: str
     what: str
+    #: the test files that must catch it (default: PHYSICS_TESTS)
+    tests: tuple = ()
 
 
+#: the fast path's and the non-stationary code's tests (their mutants run these)
+FAST_TESTS = ("test_periodic.py",)
+NONSTATIONARY_TESTS = ("test_nonstationary.py",)
+P, SIM, L = "physics/fastpath.py", "physics/simulator.py", "physics/load.py"
 K, M, S, F, G = ("physics/kernel.py", "physics/model.py", "physics/mesh.py",
                  "physics/friction.py", "physics/geometry.py")
 
@@ -180,6 +186,66 @@ MUTATIONS = (
              "truth_out[s, 3] = omega * ratio + y[12]",
              "truth_out[s, 3] = omega / ratio + y[12]",
              "reversal: published gear speed with the inverted ratio"),
+    # --- the fast path: when it switches, what it replays, how it hands back -----------------
+    Mutation("fast-tolerance-loose", P,
+             "TOLERANCE = 1e-8", "TOLERANCE = 1e-3",
+             "switches to the replay while the transient is still large", tests=FAST_TESTS),
+    Mutation("fast-compares-a-period-with-itself", P,
+             "max(_changed(cur_a, prev_a), _changed(cur_t, prev_t))",
+             "max(_changed(cur_a, cur_a), _changed(cur_t, cur_t))",
+             "bookkeeping: each period compared with itself (switches at once); the same "
+             "error in the accelerations alone changes nothing here (the truth columns "
+             "are the last to settle in every case tested)",
+             tests=FAST_TESTS),
+    Mutation("fast-gear-angle-one-period-behind", P,
+             "shift = np.mod((j + 1) * self.gear_step, 1.0)",
+             "shift = np.mod(j * self.gear_step, 1.0)",
+             "replay: the gear's angle one period behind", tests=FAST_TESTS),
+    Mutation("fast-clock-one-period-ahead", P,
+             "math.fmod((rel // self.period) * self.gear_step, 1.0)",
+             "math.fmod((rel // self.period + 1) * self.gear_step, 1.0)",
+             "handing back: the state on the orbit with the gear's clock a period ahead",
+             tests=FAST_TESTS),
+    Mutation("fast-period-not-whole-samples", P,
+             "abs(n - m) <= 1e-9 * n", "abs(n - m) <= 1e-2 * n",
+             "a period that is not a whole number of samples is replayed",
+             tests=FAST_TESTS),
+    Mutation("fast-replays-contact-loss", P,
+             "repeated and not np.all(self._truth[p:, 4] > 0)", "False",
+             "an orbit with contact loss (outside the model) is replayed",
+             tests=FAST_TESTS),
+    # --- non-stationary operation: the set point, what carries over a change ----------------
+    Mutation("ns-ramp-from-the-old-target", SIM,
+             '"w_from": old.value(i) - amp * math.sin(phase0)}', '"w_from": old.w_to}',
+             "a new ramp starts from the old target, not from where the set point is",
+             tests=NONSTATIONARY_TESTS),
+    Mutation("ns-fluctuation-phase-reset", SIM,
+             "phase0 = math.fmod(old.phase(i), 2 * math.pi) if old is not None and old.amp "
+             "else 0.0", "phase0 = 0.0",
+             "the set point's fluctuation restarts its phase at every change",
+             tests=NONSTATIONARY_TESTS),
+    Mutation("ns-ramp-continued-from-now", SIM,
+             '"w_from": old.w_from}', '"w_from": old.value(i)}',
+             "a change during a ramp restarts its base from the current value",
+             tests=NONSTATIONARY_TESTS),
+    Mutation("ns-ramp-end-not-a-knot", SIM,
+             "return min(k, self.ramp_end) if self.ramping(i) else k", "return k",
+             "the ramp's end is not a knot: the set point overshoots its target",
+             tests=NONSTATIONARY_TESTS),
+    Mutation("ns-feed-forward-sign", SIM,
+             "(prof.value(nxt) - w) * fs / (nxt - i)", "(w - prof.value(nxt)) * fs / (nxt - i)",
+             "sign: the drive's acceleration feed-forward", tests=NONSTATIONARY_TESTS),
+    Mutation("ns-tables-do-not-follow", SIM,
+             "            self._install(cond, w)\n            self.table_rebuilds += 1",
+             "            self._install(cond, self._table_speed)\n"
+             "            self.table_rebuilds += 1",
+             "the friction tables stay at the old set point during a ramp",
+             tests=NONSTATIONARY_TESTS),
+    Mutation("ns-load-filter-restarts", L,
+             "self._zi = lfiltic(self._b, self._a, self._y_past, self._x_past)",
+             "self._zi = lfiltic(self._b, self._a, [0.0, 0.0], [0.0, 0.0])",
+             "the random load's filter restarts from rest at a change of bandwidth",
+             tests=NONSTATIONARY_TESTS),
 )
 
 #: runs inside the test process: the package must come from the copy
@@ -384,6 +450,8 @@ def _run(a, mutations, source: Path, snap: Snapshot) -> int:
             print("  " + p, file=sys.stderr)
         return 2
     tests = NEW_TESTS if a.new_only else PHYSICS_TESTS
+    # every file a selected mutant runs, so that the baseline shows all of them pass
+    baseline = tuple(dict.fromkeys(tests + tuple(t for m in mutations for t in m.tests)))
     stop_first = not a.all_failures
     print(f"snapshot of {source} in {snap.dir}", flush=True)
     print(f"{len(mutations)} mutations; tests: {' '.join(tests)}"
@@ -391,7 +459,7 @@ def _run(a, mutations, source: Path, snap: Snapshot) -> int:
     t_start = time.perf_counter()
     if not a.skip_baseline:
         print("baseline (unmutated copy) ...", end=" ", flush=True)
-        result, _, dt, out = run_one(snap, None, tests, False, a.timeout, a.keep)
+        result, _, dt, out = run_one(snap, None, baseline, False, a.timeout, a.keep)
         print(f"{result.replace('SURVIVED', 'all pass')} ({dt:.1f} s)", flush=True)
         if result != "SURVIVED":
             print(out[-4000:], file=sys.stderr)
@@ -404,7 +472,7 @@ def _run(a, mutations, source: Path, snap: Snapshot) -> int:
 
     def job(i_m):
         i, m = i_m
-        res = run_one(snap, m, tests, stop_first, a.timeout, a.keep)
+        res = run_one(snap, m, m.tests or tests, stop_first, a.timeout, a.keep)
         print(f"[{i + 1:2d}/{len(mutations)}] {m.name:36s} {res[0]:9s} {res[2]:6.1f} s  "
               f"{res[1]}", flush=True)
         return m.name, res

@@ -4,6 +4,9 @@ What each test compares with:
 
 * a ramp: the measured speeds (ground truth, and the tacho from the angle
   column) against the set-point profile, within 0.5 rpm;
+* the set point itself at every sample, against the closed-form profile: a ramp
+  of any length, a new target during a ramp, another change during a ramp or
+  a fluctuation (to round-off; a fluctuation within its chord error);
 * a load ripple: its line in the mesh force against the closed form of the
   rigid train under the drive's PI loop (and the mean against the quasi-static
   F_n = T_L / (r_b2 cos beta_b)), within 0.2 %;
@@ -107,6 +110,77 @@ def test_speed_fluctuation_follows_the_sinusoid(cfg):
     t = np.arange(b.n) / FS
     want = 1500 + 20 * np.sin(2 * math.pi * t / 0.5)
     assert np.max(np.abs(b.column("pinion_speed") / RPM - want)) < 0.5
+
+
+def _set_points(sim, at):
+    """The simulator's set point [rpm] at the samples ``at`` (ascending), read between
+    advance() calls (blocks joined end to end are one long run, so reading does not
+    change the run)."""
+    out = []
+    for i in at:
+        sim.advance(int(i) - sim.sample_index)
+        out.append(sim.nominal_speed / RPM)
+    return np.array(out)
+
+
+#: the set point between knots is the integral of a constant acceleration: exact for a
+#: ramp to round-off
+RAMP_TOL = 1e-9
+
+
+def test_a_ramp_of_any_length_reaches_its_target_on_its_last_sample(cfg):
+    """A ramp whose length is not a multiple of the knot spacing (0.2 s + 77
+    samples): the set point is the straight line to the target and then the
+    target, at every sample, including those just before and after its end."""
+    i0, n = 3000, int(0.2 * FS) + 77
+    sim = GearboxSimulator(cfg.params, cfg.condition)
+    sim.advance(i0)
+    sim.set_condition(speed=3000 * RPM, speed_ramp=n / FS)
+    end = i0 + n
+    at = np.unique(np.r_[np.arange(i0 + 1, end + 600, 97), np.arange(end - 300, end + 300)])
+    want = _profile((at - i0) / FS, 0.0, 1500.0, 3000.0, n / FS)
+    assert np.max(np.abs(_set_points(sim, at) - want)) < RAMP_TOL * 3000
+
+
+def test_a_new_target_during_a_ramp_ramps_from_where_the_set_point_is(cfg):
+    """1500 -> 3000 rpm over 1 s, retargeted to 2000 rpm (over 0.5 s) after 0.3 s,
+    at 1950 rpm: the new ramp is the line from 1950 to 2000, not from 3000."""
+    sim = GearboxSimulator(cfg.params, cfg.condition)
+    sim.set_condition(speed=3000 * RPM, speed_ramp=1.0)
+    t1 = int(0.3 * FS)
+    sim.advance(t1)
+    here = sim.nominal_speed / RPM
+    assert abs(here - (1500 + 1500 * 0.3)) < RAMP_TOL * 3000
+    sim.set_condition(speed=2000 * RPM, speed_ramp=0.5)
+    at = np.arange(t1 + 1, t1 + int(0.7 * FS), 211)
+    want = _profile((at - t1) / FS, 0.0, here, 2000.0, 0.5)
+    assert np.max(np.abs(_set_points(sim, at) - want)) < RAMP_TOL * 3000
+
+
+def test_a_change_of_something_else_during_a_ramp_leaves_the_ramp_as_it_was(cfg):
+    """A fault and friction change 0.4 s into a 1 s ramp: the set point goes on along
+    the same line (the same ramp start, base and end)."""
+    sim = GearboxSimulator(cfg.params, cfg.condition)
+    sim.set_condition(speed=2500 * RPM, speed_ramp=1.0)
+    sim.advance(int(0.4 * FS) + 13)
+    sim.set_condition(severity=0.8, friction_model="coulomb")
+    assert sim.ramping
+    at = np.arange(sim.sample_index + 1, int(1.2 * FS), 389)
+    want = _profile(at / FS, 0.0, 1500.0, 2500.0, 1.0)
+    assert np.max(np.abs(_set_points(sim, at) - want)) < RAMP_TOL * 2500
+
+
+def test_a_change_during_a_fluctuation_keeps_its_phase(cfg):
+    """20 rpm at 0.5 s; a severity change at a quarter period (the sinusoid at its
+    crest): the set point goes on along the same sinusoid (within its chord error
+    between knots, 1.2e-3 of the amplitude; a restarted phase would be 20 rpm off)."""
+    cond = cfg.condition.with_(speed_fluctuation=20 * RPM, speed_fluctuation_period=0.5)
+    sim = GearboxSimulator(cfg.params, cond)
+    sim.advance(int(0.125 * FS) + 5)
+    sim.set_condition(severity=0.5)
+    at = np.arange(sim.sample_index + 1, FS, 173)
+    want = 1500 + 20 * np.sin(2 * math.pi * (at / FS) / 0.5)
+    assert np.max(np.abs(_set_points(sim, at) - want)) < 1.3e-3 * 20
 
 
 # --- load ripple ---------------------------------------------------------------------------

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gear_sim_ros.physics.fastpath import period_samples
+from gear_sim_ros.physics.fastpath import TOLERANCE, OrbitWatch, Snapshot, period_samples
 from gear_sim_ros.physics.simulator import GearboxSimulator
 
 FS = 51200
@@ -84,3 +84,60 @@ def test_no_whole_period_stays_on_rk4_and_says_why(cfg):
     sim = GearboxSimulator(cfg.params, cond)
     sim.advance(2 * FS)
     assert sim.path == "rk4" and "1234 rpm" in sim.path_reason
+
+
+def _period_change(cur, prev):
+    """The documented switching measure, written again: the largest change of any
+    column from one period to the next, relative to that column's range."""
+    d = np.max(np.abs(cur - prev), axis=0)
+    rng = np.ptp(cur, axis=0)
+    return float(np.max(np.where(d == 0, 0.0, d / np.where(rng > 0, rng, np.nan))))
+
+
+@pytest.mark.parametrize("friction, severity", [("ehl", 0.0), ("none", 0.5)])
+def test_the_switch_is_at_the_first_period_that_repeats_the_one_before(cfg, friction,
+                                                                       severity):
+    """From the RK4 run alone: the first boundary (counted from sample 0) after which
+    the last period differs from the one before by at most TOLERANCE of its range,
+    in the six accelerations and every truth column but the gear angle; the fast
+    path must switch exactly there, neither before (a transient replayed) nor after."""
+    cond = cfg.condition.with_(friction_model=friction, severity=severity)
+    fast, _f, _slow, s = _pair(cfg, cond, 3 * FS)
+    p = period_samples(FS, cond.speed)[0]
+    cols = np.hstack([s.acc, s.truth[:, [0, 2, 3, 4, 5, 6, 7]]])
+    want = None
+    for k in range(2, s.n // p + 1):
+        cur, prev = cols[(k - 1) * p:k * p], cols[(k - 2) * p:(k - 1) * p]
+        if _period_change(cur, prev) <= TOLERANCE:
+            want = k * p
+            break
+    assert want is not None and fast.replay_from == want, (fast.replay_from, want)
+
+
+def _watch_two_periods(force):
+    """An OrbitWatch fed the same period twice, with the mesh force ``force``."""
+    p = 64
+    w = OrbitWatch(origin=0, period=p, turns=1, gear_ratio=0.5)
+    t = np.linspace(0, 2 * np.pi, p, endpoint=False)
+    acc = np.outer(np.sin(t), np.ones(6))
+    truth = np.outer(np.cos(t), np.ones(8))
+    truth[:, 4] = force
+    snap = Snapshot(p, np.zeros(20), np.zeros(3), np.zeros(1))
+    for k in (1, 2):
+        w.record((k - 1) * p, acc, truth)
+        orbit = w.boundary(Snapshot(k * p, snap.y, snap.clock, snap.hist))
+    return w, orbit
+
+
+def test_a_steady_state_that_loses_contact_is_not_replayed():
+    """Contact loss is outside the model, so such an orbit is not replayed (the
+    simulator stays on RK4 and says why). Within the parameter ranges the model's
+    steady state keeps contact (at 0.5 N m with a missing tooth the mesh force
+    stays above 0.94 of its mean at every speed tried), so the rule is checked on
+    the watch itself: the same period twice, once with a sample of negative force."""
+    w, orbit = _watch_two_periods(np.full(64, 100.0))
+    assert orbit is not None and not w.contact_lost
+    force = np.full(64, 100.0)
+    force[17] = -1.0
+    w, orbit = _watch_two_periods(force)
+    assert orbit is None and w.contact_lost

@@ -95,6 +95,8 @@ class OrbitWatch:
         self._filled = 0            # samples of the current period recorded
         self._have_previous = False
         self.last_change = math.inf  # relative change at the last boundary
+        #: the last period repeated but lost contact (mesh force <= 0): not replayed
+        self.contact_lost = False
 
     def next_boundary(self, index: int) -> int:
         k = (index - self.origin) // self.period
@@ -117,7 +119,9 @@ class OrbitWatch:
             cur_t = self._truth[p:][:, _TRUTH_COMPARED]
             prev_t = self._truth[:p][:, _TRUTH_COMPARED]
             self.last_change = max(_changed(cur_a, prev_a), _changed(cur_t, prev_t))
-            if self.last_change <= TOLERANCE and np.all(self._truth[p:, 4] > 0):
+            repeated = self.last_change <= TOLERANCE
+            self.contact_lost = repeated and not np.all(self._truth[p:, 4] > 0)
+            if repeated and not self.contact_lost:
                 orbit = Orbit(snap, self._acc[p:].copy(), self._truth[p:].copy(),
                               self.gear_step, self.last_change)
         complete = self._filled == p

@@ -495,6 +495,9 @@ class GearboxSimulator:
                     self._orbit, self.replay_from = orbit, i
                     self.path_reason = (f"periodic steady state since sample {i} (one period "
                                         f"changed by {orbit.change:.1e} of its range)")
+                elif w.contact_lost:
+                    self.path_reason = ("the steady state loses contact (mesh force <= 0, "
+                                        "outside the model): not replayed")
 
     def _state_on_orbit(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(y, clock, filter history) at the current sample while replaying: RK4 on
