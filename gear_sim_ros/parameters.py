@@ -26,6 +26,10 @@ from typing import Any
 from .errors import ParameterError
 from .topics import RECORDED_TOPICS
 
+#: wall seconds a producer (the simulator, the replay) waits at most for its
+#: consumers before it starts anyway
+START_WAIT_MAX_S = 10.0
+
 RPM = 2.0 * math.pi / 60.0          # rad/s per rpm
 
 #: tooth friction models (paper, section 3)
@@ -300,7 +304,8 @@ STREAM = (
               "repeats over a period (false: RK4 throughout; see the docs, benchmarks)",
               read_only=True, default=True),
     ParamSpec("wait_for_subscribers", int, "hold the stream until this many subscribers of "
-              "gearbox/vibration are matched (at most 10 s), so none misses the start",
+              f"gearbox/vibration are matched (at most {START_WAIT_MAX_S:g} s), so none "
+              "misses the start",
               0, 100, read_only=True, default=0),
 )
 
@@ -358,7 +363,8 @@ DETECTOR = (
               default=1.0, unit="m/s^2"),
 )
 
-_COMPRESSIONS = ("zstd", "lz4", "none")
+#: the chunk compressions of MCAP files (the recorder's and a dataset's)
+COMPRESSIONS = ("zstd", "lz4", "none")
 #: the recorder's parameters
 RECORDER = (
     ParamSpec("output", str, "MCAP file to write (empty: gear_sim_<date>_<time>.mcap here)",
@@ -370,7 +376,7 @@ RECORDER = (
               0.0, 1e6, read_only=True, default=0.0, unit="MB"),
     ParamSpec("split_duration_s", float, "start a new file after this many seconds (0: never)",
               0.0, 1e7, read_only=True, default=0.0, unit="s"),
-    ParamSpec("compression", str, "chunk compression", choices=_COMPRESSIONS,
+    ParamSpec("compression", str, "chunk compression", choices=COMPRESSIONS,
               read_only=True, default="zstd"),
 )
 
@@ -396,9 +402,6 @@ def spec_named(specs: Iterable[ParamSpec], name: str) -> ParamSpec:
             return s
     raise KeyError(name)
 
-
-#: the chunk compressions of MCAP files (the recorder's and a dataset's)
-COMPRESSIONS = _COMPRESSIONS
 
 #: the top-level settings of a dataset spec (gear-sim dataset): the stream's own where a
 #: case has the same setting as the simulator node, the recorder's compression

@@ -187,6 +187,13 @@ def units_document(version: str) -> dict:
             "units": {t.name: dict(t.units) for t in TOPICS if t.units}}
 
 
+def units_json(version: str) -> str:
+    """The ``gearbox/units`` message's text: :func:`units_document` as JSON (sorted keys,
+    so that the same version gives the same bytes)."""
+    import json
+    return json.dumps(units_document(version), sort_keys=True)
+
+
 def find(available: object, topic: Topic) -> str | None:
     """The name under which ``topic`` appears among ``available`` names (a recording's
     topics, perhaps in a namespace: ``/rig1/gearbox/vibration``), or None."""

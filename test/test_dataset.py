@@ -190,7 +190,7 @@ def test_the_command_refuses_a_bad_spec_before_anything_exists(tmp_path, capsys)
         assert not out.exists()
     (tmp_path / "yaml.yaml").write_text("grid: [severity\n")
     assert main(["dataset", str(tmp_path / "yaml.yaml"), "--out", str(out)]) == 2
-    assert "not valid YAML" in capsys.readouterr().err
+    assert "cannot read it as YAML" in capsys.readouterr().err
 
 
 def test_too_little_disk_space_is_refused_with_one_line(spec_file, tmp_path, monkeypatch,

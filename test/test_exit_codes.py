@@ -25,13 +25,13 @@ def documented_codes() -> set[int]:
     return {int(r) for r in rows}
 
 
-def tested_codes() -> set[int]:
+def codes_with_a_test() -> set[int]:
     return {int(m.group(1)) for name in globals()
             if (m := re.fullmatch(r"test_exit_(\d+)_.*", name))}
 
 
 def test_every_documented_code_has_its_test():
-    assert documented_codes() == tested_codes() == {0, 2, 3, 130, 143}
+    assert documented_codes() == codes_with_a_test() == {0, 2, 3, 130, 143}
 
 
 def gear_sim(*args, cwd, timeout=120):
@@ -54,18 +54,25 @@ def test_exit_0_done(recording, tmp_path):
     assert r.returncode == 0 and "/gearbox/vibration" in r.stdout, r.stderr
 
 
-def test_exit_0_a_node_stopped_by_ctrl_c(tmp_path):
+def _ctrl_c_once_up(args, ready, cwd):
+    """Start ``gear-sim ARGS``, wait for the line ``ready`` on stderr, send SIGINT:
+    (exit code, stderr)."""
     from test_packaging import Process
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "simulator"], cwd=tmp_path,
-                         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    proc = Process(p, tmp_path)
+    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", *args], cwd=cwd, env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = Process(p, cwd)
     try:
-        proc.wait_for_line(r"simulating at")
+        proc.wait_for_line(ready)
         code = proc.stop(signal.SIGINT)
     finally:
         proc.kill()
-    assert code == 0, proc.err
+    return code, proc.err
+
+
+def test_exit_0_a_node_stopped_by_ctrl_c(tmp_path):
+    code, err = _ctrl_c_once_up(["simulator"], r"simulating at", tmp_path)
+    assert code == 0, err
 
 
 def test_exit_2_bad_input(tmp_path):
@@ -75,18 +82,9 @@ def test_exit_2_bad_input(tmp_path):
 
 
 def test_exit_3_a_recording_without_a_stream(tmp_path):
-    from test_packaging import Process
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    p = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "recorder", "--ros-args",
-                          "-p", "output:=r.mcap"], cwd=tmp_path, env=env,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    proc = Process(p, tmp_path)
-    try:
-        proc.wait_for_line(r"recording \d+ topic")
-        code = proc.stop(signal.SIGINT)
-    finally:
-        proc.kill()
-    assert code == 3 and "no stream arrived" in proc.err, (code, proc.err)
+    code, err = _ctrl_c_once_up(["recorder", "--ros-args", "-p", "output:=r.mcap"],
+                                r"recording \d+ topic", tmp_path)
+    assert code == 3 and "no stream arrived" in err, (code, err)
     assert (tmp_path / "r.mcap").is_file()          # finished, and said to be empty
 
 

@@ -263,15 +263,15 @@ class IndicatorEngine:
         frequency and refined by interpolation.
 
         The same values as :meth:`compute_reference` (to rounding; a test checks
-        it), by the shortcuts of :mod:`.fast`: about 3 rffts' time instead of 11.
+        it), by the shortcuts of :mod:`.kernels`: about 3 rffts' time instead of 11.
         A line too close to the Nyquist frequency to be read is NaN.
         """
-        from . import kernels as fast
+        from . import kernels
         x = np.atleast_2d(np.asarray(x, dtype=float))
         n = x.shape[-1]
         self.check_window(n, fs, shaft_hz)
         out = {}
-        m = fast.moments(x)
+        m = kernels.moments(x)
         out["rms"] = m[:, 1]
         out["kurtosis"] = m[:, 2]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -290,7 +290,7 @@ class IndicatorEngine:
             with np.errstate(divide="ignore", invalid="ignore"):
                 out[f"ser_{k}"] = (row[:, :6].sum(axis=-1) + row[:, 7:].sum(axis=-1)) / mesh
         if angle is not None:
-            avg, revs = fast.tsa_resample(x, np.asarray(angle, dtype=float),
+            avg, revs = kernels.tsa_resample(x, np.asarray(angle, dtype=float),
                                           self.tsa_points)
             if revs >= 1:
                 out.update(tsa_metrics(avg, self.gear.teeth_pinion, self.n_harmonics, self.na4))
@@ -302,20 +302,20 @@ class IndicatorEngine:
         """Amplitudes (channels, *freqs.shape) of the lines nearest ``freqs``, read from
         the rect rfft ``spec`` through the window (see :func:`.kernels.windowed_bins`),
         with :func:`.spectrum.interpolated_peak`'s search and refinement."""
-        from . import kernels as fast
-        taps = len(fast.COSINE_SUM[self.window]) - 1
+        from . import kernels
+        taps = len(kernels.COSINE_SUM[self.window]) - 1
         nb = spec.shape[-1]
         df = fs / n
-        scale = 2.0 / fast.window_sum(self.window, n)
+        scale = 2.0 / kernels.window_sum(self.window, n)
         k0 = np.rint(np.asarray(freqs, dtype=float) / df).astype(np.int64).ravel()
         reach = 0 if synchronous else 3
         ok = (k0 - reach - taps >= 1) & (k0 + reach + taps <= nb - 1)
         k0 = np.where(ok, k0, taps + reach + 1)
         if synchronous:
-            amp = np.abs(fast.windowed_bins(spec, k0, self.window)) * scale
+            amp = np.abs(kernels.windowed_bins(spec, k0, self.window)) * scale
         else:
             near = k0[:, None] + np.arange(-3, 4)[None, :]              # (L, 7)
-            a = np.abs(fast.windowed_bins(spec, near.ravel(), self.window)) * scale
+            a = np.abs(kernels.windowed_bins(spec, near.ravel(), self.window)) * scale
             a = a.reshape(spec.shape[:-1] + near.shape)                 # (C, L, 7)
             k = 1 + np.argmax(a[..., 1:6], axis=-1)                     # k0 +/- 2
             a_k = np.take_along_axis(a, k[..., None], -1)[..., 0]

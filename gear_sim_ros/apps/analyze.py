@@ -78,10 +78,15 @@ class Recording:
     run_blocks: list = field(default_factory=list)     # blocks of each run
     conditions: list = field(default_factory=list)     # {column: value} per change
     blocks: int = 0
+    monitor_shaft_hz: float | None = None   # the monitor's last rate (its condition's)
 
     @property
     def shaft_hz(self) -> float:
-        return float(self.results[-1].shaft_hz) if self.results else 25.0
+        """The shaft rate [Hz] the spectra are sized for: the last window's, else the
+        monitor's (from the condition topic), else 25 Hz."""
+        if self.results:
+            return float(self.results[-1].shaft_hz)
+        return self.monitor_shaft_hz or 25.0
 
     def segments(self) -> list[dict]:
         """The contiguous stretches: ``{t_start_s, t_end_s, samples, blocks}``."""
@@ -181,6 +186,7 @@ def read_recording(path: str | os.PathLike[str], header: Header, channel: str,
         raise RecordingError(f"{path}: one block and no condition topic: the sample rate is "
                              "unknown")
     rec.sample_rate = monitor.sample_rate
+    rec.monitor_shaft_hz = monitor.shaft_hz
     rec.runs = [(t0 / 1e9, np.concatenate(b).astype(float)) for t0, b in stretches]
     rec.run_blocks = [len(b) for _t, b in stretches]
     return rec

@@ -220,7 +220,6 @@ def run_benchmark(config: str | os.PathLike[str] | None = None, seconds: float =
 
 def run_node_benchmark(seconds: float = 20.0) -> None:
     """CPU share of a simulator node process at real_time_factor 1 (target < 25 %)."""
-    import os
     import signal
     import subprocess
     import sys
@@ -260,7 +259,6 @@ def run_node_benchmark(seconds: float = 20.0) -> None:
 
 def _proc_cpu(pid: int) -> float:
     """User + system CPU seconds of a process, from /proc."""
-    import os
     with open(f"/proc/{pid}/stat") as f:
         fields = f.read().rsplit(")", 1)[1].split()
     tick = os.sysconf("SC_CLK_TCK")
@@ -304,7 +302,6 @@ def run_recording_benchmark(seconds: float = 600.0, out: str | None = None) -> N
     times over the run (median of the first and last 100 blocks, so delivery
     jitter does not count), in blocks. Target: nothing lost, drift < 1 block.
     """
-    import os
     import subprocess
     import sys
     import tempfile
@@ -403,7 +400,6 @@ def run_overload_benchmark(seconds: float = 30.0) -> None:
     the node's word) against blocks published, the achieved real-time factor, and the
     process CPU while streaming (from the simulator's final line).
     """
-    import os
     import shutil
     import subprocess
     import sys

@@ -37,7 +37,7 @@ def run_dataset_benchmark(cases: int = 16, seconds: float = 5.0, quick: bool = F
     second (so that a faster kernel cannot hide it)."""
     import os
 
-    from ..dataset import parse_spec, warm_up
+    from ..dataset import parse_spec
     if quick:
         cases, seconds, repeats = 4, 1.0, 1
     doc = {"seed": 12, "duration_s": seconds, "settle_s": 0.5,
@@ -49,7 +49,7 @@ def run_dataset_benchmark(cases: int = 16, seconds: float = 5.0, quick: bool = F
           f"{spec.settings['sample_rate_hz']:g} Hz, MCAP with {spec.settings['compression']}; "
           f"{os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f} before; medians of {repeats} rounds")
-    warm_up()
+    # (this process is warmed up by the in-process engine, before the plain loops)
     record = measure_dataset(spec, repeats)
     record["compression"] = measure_compressions(doc, repeats)
     print_dataset_benchmark(record, cases * seconds)
@@ -107,8 +107,8 @@ def measure_compressions(doc: dict, repeats: int) -> dict:
     with tempfile.TemporaryDirectory(prefix="gear_sim_bench_") as tmp:
         for comp in COMPRESSIONS:
             extra, size = [], 0
+            spec = parse_spec({**doc, "compression": comp}, "<bench>")
             for r in range(repeats):
-                spec = parse_spec({**doc, "compression": comp}, "<bench>")
                 run_dataset(spec, Path(tmp) / f"{comp}{r}", workers=0)
                 res = [json.loads(x["result"]) for x in load(Path(tmp) / f"{comp}{r}").rows()]
                 extra.append(sum(x["case_s"] - x["integrate_s"] for x in res))

@@ -8,8 +8,8 @@ every report):
   (default: the diagnostics node's), from sample 0; a detector sees each window
   once, in order. Labels, delay and false alarms follow
   :mod:`gear_sim_ros.analysis.scoring`.
-* **Onset**: the first scheduled change of a case (its manifest's
-  ``onset_sample``); a case broken from its first sample is faulty throughout;
+* **Onset**: the first sample of a case where the severity changes (its
+  manifest's ``onset_sample``); a case broken from its first sample is faulty throughout;
   a case with no fault has no onset.
 * **Splits**: the cases are split by their id (a hash of their spec row) into a
   calibration split (``calibration_fraction`` of them) and an evaluation split.
@@ -54,12 +54,10 @@ import numpy as np
 
 from ..analysis.indicators import GearSpec, IndicatorEngine
 from ..analysis.kernels import shaft_rate_hz
-from ..analysis.scoring import (
-    NAB_PROFILES,
-)
+from ..analysis.scoring import NAB_PROFILES
 from ..errors import GearSimError, ParameterError
-from ..parameters import DETECTOR, DIAGNOSTICS_BY_NAME, ParamSpec
-from ..table import ACC_COLUMNS
+from ..parameters import DETECTOR, DIAGNOSTICS_BY_NAME, ParamSpec, spec_named
+from ..topics import ACC_COLUMNS, ANGLE_COLUMNS
 
 #: the built-in indicators offered as baselines (their names in IndicatorEngine)
 BASELINES = ("fm4", "ser_1", "na4", "kurtosis", "rms")
@@ -67,7 +65,7 @@ BASELINES = ("fm4", "ser_1", "na4", "kurtosis", "rms")
 INFO_KEYS = ("teeth_pinion", "teeth_gear", "sample_rate_hz", "channel", "channels",
              "speed_rpm", "load_torque_nm")
 #: the columns of every window a detector sees
-WINDOW_CHANNELS = tuple(sorted(set(ACC_COLUMNS) | {"pinion_angle", "gear_angle"}))
+WINDOW_CHANNELS = tuple(sorted(ACC_COLUMNS + ANGLE_COLUMNS))
 
 
 class ScoreError(GearSimError):
@@ -76,8 +74,8 @@ class ScoreError(GearSimError):
 
 #: the protocol's numbers and their ranges (the windows: the example detector's table)
 PROTOCOL_SPECS = (
-    next(s for s in DETECTOR if s.name == "window_s"),
-    next(s for s in DETECTOR if s.name == "hop_s"),
+    spec_named(DETECTOR, "window_s"),
+    spec_named(DETECTOR, "hop_s"),
     ParamSpec("false_alarms_per_hour", float, "calibration target", 1e-6, 1e6),
     ParamSpec("calibration_fraction", float, "share of the cases held out", 0.05, 0.95),
     ParamSpec("nab_window_s", float, "NAB window from each onset, s", 0.01, 3600.0),

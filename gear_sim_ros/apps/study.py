@@ -239,6 +239,3 @@ def conclusions(results: Sequence[CaseResult], ch: int) -> dict:
             m: [(mesh(m, s) / mesh("none", s)).round(4).tolist() for s in SEVERITIES]
             for m in ("coulomb", "ehl")}}
     return out
-
-
-# --- figures ------------------------------------------------------------------------------

@@ -66,12 +66,12 @@ def default_config_path() -> Path:
     return config_dir() / DEFAULT_FILE
 
 
-def read_yaml(path: str | os.PathLike, kind: str) -> object:
-    """A YAML file's content; ConfigError (one line) if it is missing, unreadable, not
-    UTF-8 text or not YAML. ``kind`` names the file in the message ("parameters")."""
+def read_text(path: str | os.PathLike, kind: str) -> str:
+    """A text file's content; ConfigError (one line) if it is missing, unreadable or
+    not UTF-8. ``kind`` names the file in the message ("parameters")."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such {kind} file") from None
     except UnicodeDecodeError as e:
@@ -80,12 +80,22 @@ def read_yaml(path: str | os.PathLike, kind: str) -> object:
     except OSError as e:
         raise ConfigError(f"{path}: cannot read it ({e.strerror or type(e).__name__})") \
             from None
+
+
+def parse_yaml(text: str, path: str | os.PathLike) -> object:
+    """YAML text as Python data; ConfigError (one line, naming ``path``) if it is not."""
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as e:
         first = (str(e).splitlines() or [""])[0]
         raise ConfigError(f"{path}: cannot read it as YAML ({type(e).__name__}: {first})") \
             from None
+
+
+def read_yaml(path: str | os.PathLike, kind: str) -> object:
+    """A YAML file's content; ConfigError (one line) if it is missing, unreadable, not
+    UTF-8 text or not YAML. ``kind`` names the file in the message ("parameters")."""
+    return parse_yaml(read_text(path, kind), path)
 
 
 def read_parameters(path: str | os.PathLike | None = None, node: str = NODE) -> tuple[dict, Path]:

@@ -5,7 +5,6 @@ worker: no ROS, no DDS, no client state."""
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import os
 import socket
@@ -124,7 +123,8 @@ def run_case(row: dict, out_dir: str) -> dict:
     try:
         case = CaseSimulation(row)
         stream = HashingFile(parts["mcap"])
-        written = _write_mcap(case, row, h, stream, parts["mcap"])
+        # the writer names the case's file in its messages; the bytes go to the .part
+        written = _write_mcap(case, row, h, stream, out / names["mcap"])
         want = [k for k, _ch in row["changes"]]
         if written.applied != want:
             raise DatasetError(f"changes applied at samples {written.applied}, the row has "
@@ -176,8 +176,7 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
     vib_enc = float_table_encoder(VIBRATION_COLUMNS, frame)
     truth_enc = float_table_encoder(TRUTH_COLUMNS, frame)
     try:
-        w.write(T.UNITS.absolute, string_cdr(json.dumps(T.units_document(__version__),
-                                                        sort_keys=True)), 0)
+        w.write(T.UNITS.absolute, string_cdr(T.units_json(__version__)), 0)
         for done, changes, b in case.chunks():
             for k, cond, mu in changes:
                 if k > 0:

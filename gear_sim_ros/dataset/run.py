@@ -109,7 +109,6 @@ def run_plan(plan: Plan, *, workers: int | None = None, scheduler: str | None = 
         engine = Engine(workers, scheduler, warm=case.warm_up)
     # the folder's lock first (a second run on it is refused before a cluster starts),
     # then the engine (one that cannot start leaves the folder as it was)
-    FolderLock(out).refuse_if_held()
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     with FolderLock(out):

@@ -19,6 +19,8 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
+from ..config.errors import ConfigError
+from ..config.files import parse_yaml, read_text
 from ..parameters import DATASET, ParamSpec, condition_specs, spec_named
 from . import design as D
 from .errors import DatasetError
@@ -59,21 +61,12 @@ class _Model:
 
 def load_spec(path: str | os.PathLike) -> DatasetSpec:
     """Read and validate a spec file, expand it into rows (DatasetError on any fault)."""
-    import yaml
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise DatasetError(f"{p}: no such spec file") from None
-    except UnicodeDecodeError as e:
-        raise DatasetError(f"{p}: not a text file (byte {e.start} is not UTF-8); a YAML "
-                           "spec is needed") from None
-    except OSError as e:
-        raise DatasetError(f"{p}: cannot read it ({e.strerror or e})") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise DatasetError(f"{p}: not valid YAML ({str(e).splitlines()[0]})") from None
+        text = read_text(p, "spec")
+        doc = parse_yaml(text, p)
+    except ConfigError as e:
+        raise DatasetError(str(e)) from None
     return parse_spec(doc, str(p), base_dir=p.parent, text=text)
 
 

@@ -121,15 +121,16 @@ class Condition:
     load_noise_bandwidth: float = 5.0     # Hz: its 2nd-order Butterworth low-pass
 
     def __post_init__(self) -> None:
-        # one check per field, from the parameter table, with the edge's message
+        # one check per field, from the parameter table, with the edge's message (the
+        # friction model's and the breakage shape's have messages of their own)
         check_friction_model(self.friction_model)
         check_breakage_shape(self.breakage_shape)
         for spec in CONDITION:
             v = getattr(self, spec.field)
             if spec.choices:
-                if spec.field == "coulomb_mu_mode" and v not in spec.choices:
+                if v not in spec.choices:
                     raise ParameterError(spec.name, v, allowed_text(spec))
-                continue                  # the two checks above
+                continue
             object.__setattr__(self, spec.field, spec.check_si(v))
         assert SPEED.low is not None        # the speed's range has a lower bound
         low = SPEED.low * SPEED.si

@@ -86,8 +86,7 @@ KNOTS_PER_FLUCTUATION = 64
 SPEED_LOW_RPM = float(spec_by_field(CONDITION, "speed").low or 0.0)
 
 #: ground truth columns of a block (SI: rad, rad/s, N, m, N/m)
-BLOCK_TRUTH_COLUMNS = ("pinion_angle", "gear_angle", "pinion_speed", "gear_speed",
-                       "mesh_force", "transmission_error", "mesh_stiffness", "friction_force")
+BLOCK_TRUTH_COLUMNS = K.KERNEL_TRUTH
 ACC_COLUMNS = K.ACC_COLUMNS       # the table convention's names (gear_sim_ros.table)
 
 

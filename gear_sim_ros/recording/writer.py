@@ -23,6 +23,7 @@ from typing import IO, Protocol, cast
 from mcap.writer import CompressionType, Writer
 
 from .. import __version__
+from .. import parameters as P
 from ..topics import QoS
 from .errors import RecordingError
 from .schema import full_definition
@@ -93,9 +94,9 @@ class _Channel:
     id: int = -1
 
 
-#: the chunk compressions the mcap library offers (zstd at its library's level 3)
-COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
-                "none": CompressionType.NONE}
+#: the chunk compressions the mcap library offers (zstd at its library's level 3), by
+#: the names of the parameter tables
+COMPRESSIONS = {name: CompressionType[name.upper()] for name in P.COMPRESSIONS}
 
 
 class McapWriter:
@@ -114,8 +115,7 @@ class McapWriter:
                  split_seconds: float = 0.0, flush_s: float = 1.0,
                  stream: OutputStream | None = None) -> None:
         self.path = Path(path)
-        if self.path.suffix not in (".mcap", ".part") or (
-                self.path.suffix == ".part" and not self.path.stem.endswith(".mcap")):
+        if self.path.suffix != ".mcap":
             raise RecordingError(f"{self.path}: the output file must end in .mcap")
         comp = COMPRESSIONS.get(compression)
         if comp is None:

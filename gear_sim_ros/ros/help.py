@@ -9,9 +9,12 @@ from __future__ import annotations
 
 from .. import topics as T
 from ..cli_parser import OneLineParser
+from ..parameters import START_WAIT_MAX_S
 
-#: wall seconds the replay waits at most for its consumers before it starts anyway
-REPLAY_WAIT_MAX_S = 10.0
+#: after the wait (at most START_WAIT_MAX_S), a moment more: flow-controlled
+#: consumers say hello once their ack link is up, which DDS may match a little
+#: after the stream itself
+START_GRACE_S = 0.5
 
 #: the ROS nodes: gear-sim NAME [--ros-args ...] (ros2 run gear_sim_ros NAME)
 NODE_COMMANDS = {
@@ -94,7 +97,7 @@ def replay_parser(prog: str = "gear-sim replay") -> OneLineParser:
     p.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
     p.add_argument("--wait-for", type=int, metavar="N",
                    help="hold the first message until N subscribers of the vibration topic "
-                        f"have matched (at most {REPLAY_WAIT_MAX_S:g} s; 0: start at once); "
+                        f"have matched (at most {START_WAIT_MAX_S:g} s; 0: start at once); "
                         "default: the flow-controlled consumers already in the graph (the "
                         "diagnostics, the recorder, detectors that acknowledge)")
     return p

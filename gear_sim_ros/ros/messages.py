@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import array
-import json
 import struct
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
@@ -17,7 +16,7 @@ from std_msgs.msg import String
 # the condition row is plain (the dataset writer needs it without ROS); here for the nodes
 from ..physics.stream import condition_columns  # noqa: F401
 from ..table import pack
-from ..topics import units_document
+from ..topics import units_json
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -122,9 +121,8 @@ class FloatTable:
 
 
 def units_msg(version: str) -> String:
-    """The latched ``gearbox/units`` message: JSON of
-    :func:`~gear_sim_ros.topics.units_document`."""
-    return String(data=json.dumps(units_document(version), sort_keys=True))
+    """The latched ``gearbox/units`` message: :func:`~gear_sim_ros.topics.units_json`."""
+    return String(data=units_json(version))
 
 
 def status(name: str, hardware_id: str, level: str, message: str, values: dict) -> DiagnosticStatus:

@@ -36,7 +36,8 @@ from .. import topics as T
 from ..recording.errors import RecordingError
 from ..recording.reader import topics as recording_topics
 from .flow import FlowProducer
-from .help import REPLAY_WAIT_MAX_S as WAIT_MAX_S
+from .help import START_GRACE_S as GRACE_S
+from .help import START_WAIT_MAX_S as WAIT_MAX_S
 from .help import replay_parser
 from .messages import cdr_stamp_ns, message_class
 from .qos import STREAM_DEPTH
@@ -57,8 +58,8 @@ MAX_RATE = 1000.0
 #: are counted: a new participant learns of one already running from that one's periodic
 #: announcement (Fast DDS sends one every 3 s by default), measured here at 0.02 to 2.3 s
 DISCOVERY_S = 3.5
-#: wall seconds after the consumers are matched: the last hello may follow its match
-GRACE_S = 0.5
+#: wall seconds between two graph queries while waiting
+GRAPH_QUERY_S = 0.1
 
 
 def qos_from_metadata(text: str) -> QoSProfile:
@@ -133,6 +134,7 @@ class ReplayNode(Node):
         self._ready_at = None if self.wait_for != 0 or self.wait_for_consumers else \
             self._t_created
         self._said_waiting = False
+        self._acks = (-1.0, 0)          # (when, count) of the last graph query
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.timer = self.create_timer(0.002, self._tick, clock=self.steady)
         waits = ("" if self.wait_for == 0 else
@@ -166,7 +168,7 @@ class ReplayNode(Node):
         preamble = []
         if self.start_s > 0 and cond:
             for item in make_reader(self._file).iter_messages(
-                    topics=cond, end_time=self._t0, log_time_order=True):
+                    topics=cond, ending_before=self._t0, log_time_order=True):
                 preamble = [item]
         self._iter = itertools.chain(preamble, reader.iter_messages(
             topics=self.topic_names, starting_at=self._t0, log_time_order=True))
@@ -190,6 +192,16 @@ class ReplayNode(Node):
             self.pubs[channel.topic] = pub
         return pub
 
+    def _ack_publishers(self, now: float) -> int:
+        """The flow-controlled consumers in the graph (their ack publishers), from a
+        graph query at most every GRAPH_QUERY_S (the wait's ticks come every 2 ms)."""
+        when, count = self._acks
+        if now - when >= GRAPH_QUERY_S:
+            assert self.flow is not None
+            count = len(self.get_publishers_info_by_topic(self.flow.topic))
+            self._acks = (now, count)
+        return count
+
     def _consumers_ready(self, now: float) -> bool:
         """True once the replay may start: its consumers are there (see the module)."""
         if self._ready_at is not None:
@@ -207,7 +219,7 @@ class ReplayNode(Node):
         else:
             if self.wait_for is None and waited < DISCOVERY_S:
                 return False
-            acks = len(self.get_publishers_info_by_topic(self.flow.topic))
+            acks = self._ack_publishers(now)
             need = max(acks, self.wait_for or 0)
             ok = hellos >= acks and vib.get_subscription_count() >= need
             if not ok and waited >= WAIT_MAX_S:

@@ -54,6 +54,7 @@ from ..physics.stream import VibrationStream
 from ..table import stamp_ns
 from .bus import LocalBus, TeePublisher
 from .flow import FlowProducer
+from .help import START_GRACE_S, START_WAIT_MAX_S
 from .messages import (
     FloatTable,
     condition_columns,
@@ -244,19 +245,19 @@ class SimulatorNode(Node):
         if self._waiting_since is not None:
             now = time.monotonic()
             matched = self.pub_vib.get_subscription_count()
-            if matched < self.wait_for and now - self._waiting_since < 10.0:
+            if matched < self.wait_for and now - self._waiting_since < START_WAIT_MAX_S:
                 if not self._said_waiting:
                     self._said_waiting = True
-                    self.get_logger().info(f"waiting up to 10 s for {self.wait_for} "
-                                           f"subscriber(s) of {self.pub_vib.topic_name}")
+                    self.get_logger().info(f"waiting up to {START_WAIT_MAX_S:g} s for "
+                                           f"{self.wait_for} subscriber(s) of "
+                                           f"{self.pub_vib.topic_name}")
                 return
             if matched < self.wait_for and self._grace_until is None:
                 self.get_logger().warning(f"starting with {matched} of {self.wait_for} "
-                                          "expected subscribers after 10 s")
-            # flow-controlled consumers say hello as soon as their ack link is up,
-            # which DDS may match a little after the stream itself: give them a moment
+                                          f"expected subscribers after {START_WAIT_MAX_S:g} s")
+            # the flow-controlled consumers' hellos may follow their match: a moment more
             if self._grace_until is None:
-                self._grace_until = now + 0.5
+                self._grace_until = now + START_GRACE_S
             if now < self._grace_until:
                 return
             self._waiting_since = None
