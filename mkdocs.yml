@@ -24,6 +24,7 @@ nav:
   - The model:
       - The model and its sources: model/index.md
       - Non-stationary operation: model/nonstationary.md
+      - Real gears: model/real-gears.md
   - The paper's study: study/index.md
   - Benchmarks: benchmarks.md
   - Reference:

@@ -58,6 +58,11 @@ gear_simulator:
       # declares as its value; give a number here to override it
       speed_control_bandwidth_hz: 2.0  # motor drive's PI speed loop: far below f_r, holds the mean speed
 
+    # --- the gear pair as manufactured (docs: the model, real gears) ------------------------
+    gears:
+      accuracy_grade: ideal          # ideal (the paper's model: identical teeth, no runout) | an ISO 1328-1:1995 grade 0..12
+      gear_seed: 0                   # which individual gear pair of that grade
+
     # --- sampling and integration -----------------------------------------------------
     sampling:
       sample_rate_hz: 51200.0        # SpectraQuest-type DAQ rate; 3rd mesh harmonic and sidebands near 4.35 kHz

@@ -94,9 +94,9 @@ def parameters_reference() -> str:
          "NAME VALUE`, a scenario step, or a dataset spec's grid or draw.",
          P.condition_specs(teeth), defaults),
         ("Simulator: the stream", "", P.STREAM, defaults),
-        ("Simulator: the model (read-only)", "The `geometry`, `model` and `sampling` "
+        ("Simulator: the model (read-only)", "The `geometry`, `model`, `sampling` and `gears` "
          "sections of `config/gear_sim.yaml`; every value there gives its source.",
-         P.GEOMETRY + P.MODEL + P.SAMPLING, defaults),
+         P.GEOMETRY + P.MODEL + P.SAMPLING + P.GEARS, defaults),
         ("Diagnostics (`gear_diagnostics`)", "", P.DIAGNOSTICS, diag),
         ("Recorder (`gear_recorder`)", "", P.RECORDER, {}),
         ("Example detector (`gear_detector`)", "", P.DETECTOR, {}),

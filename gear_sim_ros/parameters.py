@@ -262,8 +262,20 @@ SAMPLING = (
     ParamSpec("sampling.table_per_mesh", int, "mesh-table points per mesh period", 8, 4096,
               read_only=True, field="table_per_mesh"),
 )
+#: accuracy grades: ideal gears (identical teeth, no runout: the paper's model), or a
+#: grade of ISO 1328-1:1995 (gear_sim_ros.physics.deviations)
+ACCURACY_GRADES = ("ideal",) + tuple(str(q) for q in range(0, 13))
+GEARS = (
+    ParamSpec("gears.accuracy_grade", str, "the gear pair's accuracy: ideal (every tooth "
+              "perfect, no runout: the paper's model) or an ISO 1328-1:1995 grade 0..12, "
+              "within whose tolerances every tooth's pitch, profile and helix deviations and "
+              "each wheel's eccentricity are drawn", read_only=True, choices=ACCURACY_GRADES,
+              field="accuracy_grade", default="ideal"),
+    ParamSpec("gears.gear_seed", int, "which individual gear pair of that grade: the seed of "
+              "its deviations", 0, 2 ** 31 - 1, read_only=True, field="gear_seed", default=0),
+)
 #: group -> its specs (the sections of the parameters file)
-GROUPS = {"geometry": GEOMETRY, "model": MODEL, "sampling": SAMPLING}
+GROUPS = {"geometry": GEOMETRY, "model": MODEL, "sampling": SAMPLING, "gears": GEARS}
 
 
 def group_keys(group: str) -> tuple[str, ...]:

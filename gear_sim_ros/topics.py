@@ -24,8 +24,10 @@ from types import MappingProxyType
 #: no ``breakage_shape`` (its breaks are all ``entering``, code 0), 4 had no
 #: non-stationary columns (``speed_ramp_s`` ... ``load_noise_bandwidth_hz``: all 0, none),
 #: 5 had no ``coulomb_mu_mode`` (its coulomb model took the mean EHL mu, code 0, unless
-#: a constant was set: its ``coulomb_mu`` column holds the mu in use either way)
-FORMAT_VERSION = 6
+#: a constant was set: its ``coulomb_mu`` column holds the mu in use either way), 6 had
+#: ideal gears only (no ``accuracy_grade``, ``gear_seed`` on the condition, no
+#: ``contact_loss`` in the ground truth, no ``gearbox/gear_errors``: read as ideal)
+FORMAT_VERSION = 7
 
 #: how many blocks a producer may run ahead of the slowest acknowledging consumer
 FLOW_WINDOW = 32
@@ -118,7 +120,9 @@ GROUND_TRUTH = Topic(
     "gearbox/ground_truth", POINTCLOUD2, STREAM, "simulator",
     "the model's own quantities, with the vibration's stamps",
     _units(pinion_speed="rad/s", gear_speed="rad/s", mesh_force="N",
-           transmission_error="m", mesh_stiffness="N/m", friction_force="N"))
+           transmission_error="m", mesh_stiffness="N/m", friction_force="N",
+           contact_loss="1 (fraction of the contact lines' length in the path out of "
+           "contact; 1: separated)"))
 CONDITION_TOPIC = Topic(
     "gearbox/condition", POINTCLOUD2, CONDITION, "simulator",
     "the operating condition (the ground-truth labels), at start and at every change",
@@ -132,7 +136,17 @@ CONDITION_TOPIC = Topic(
            speed_fluctuation_period_s="s", load_ripple_nm="N m",
            load_ripple_order="1 (per load-shaft revolution)", load_noise_nm="N m RMS",
            load_noise_bandwidth_hz="Hz", teeth_pinion="1", teeth_gear="1",
-           ratio="1 (gear speed / pinion speed)", format_version="1"))
+           ratio="1 (gear speed / pinion speed)",
+           accuracy_grade="1 (ISO 1328-1:1995 grade; NaN: ideal gears)", gear_seed="1",
+           format_version="1"))
+GEAR_ERRORS = Topic(
+    "gearbox/gear_errors", POINTCLOUD2, LATCHED, "simulator",
+    "the gear pair's deviations, one row per tooth of each wheel (all zero for ideal "
+    "gears), latched at start",
+    _units(wheel="code: 0 pinion, 1 gear", tooth="1", single_pitch_um="um",
+           cumulative_pitch_um="um", profile_slope_um="um", profile_form_um="um",
+           helix_slope_um="um", helix_form_um="um", eccentricity_um="um (the wheel's)",
+           eccentricity_phase_rad="rad (the wheel's, from its angle 0)"))
 STREAM_END = Topic(
     "gearbox/stream_end", POINTCLOUD2, LATCHED, "simulator",
     "the stream's end: blocks published, first and end (exclusive) sample index",
@@ -168,15 +182,16 @@ PARAMETER_EVENTS = Topic(
     "ROS's own: parameter changes (recorded while recording)")
 
 #: every topic, in the order the docs list them
-TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, STREAM_END, UNITS, INDICATORS, ALARM,
-          DIAGNOSTICS, CLOCK_TOPIC, PARAMETER_EVENTS)
+TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, GEAR_ERRORS, STREAM_END, UNITS,
+          INDICATORS, ALARM, DIAGNOSTICS, CLOCK_TOPIC, PARAMETER_EVENTS)
 BY_NAME = MappingProxyType({t.name: t for t in TOPICS})
 #: what the simulator node publishes (a dataset case holds these, and a pipeline
 #: recording these and the diagnostics')
-SIMULATOR_TOPICS = (UNITS, CONDITION_TOPIC, VIBRATION, GROUND_TRUTH, STREAM_END, CLOCK_TOPIC)
+SIMULATOR_TOPICS = (UNITS, GEAR_ERRORS, CONDITION_TOPIC, VIBRATION, GROUND_TRUTH, STREAM_END,
+                    CLOCK_TOPIC)
 #: what the pipeline hands over inside its process, and what the recorder records
-PIPELINE_TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, STREAM_END, UNITS, INDICATORS,
-                   DIAGNOSTICS, CLOCK_TOPIC)
+PIPELINE_TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, GEAR_ERRORS, STREAM_END, UNITS,
+                   INDICATORS, DIAGNOSTICS, CLOCK_TOPIC)
 RECORDED_TOPICS = PIPELINE_TOPICS + (PARAMETER_EVENTS,)
 
 

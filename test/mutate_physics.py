@@ -69,6 +69,9 @@ class Mutation:
 #: the fast path's and the non-stationary code's tests (their mutants run these)
 FAST_TESTS = ("test_periodic.py",)
 NONSTATIONARY_TESTS = ("test_nonstationary.py",)
+#: tooth deviations and load sharing (their mutants run these)
+REAL_GEAR_TESTS = ("test_real_gears.py",)
+DEV, SHARE = "physics/deviations.py", "physics/loadshare.py"
 P, SIM, L = "physics/fastpath.py", "physics/simulator.py", "physics/load.py"
 K, M, S, F, G = ("physics/kernel.py", "physics/model.py", "physics/mesh.py",
                  "physics/friction.py", "physics/geometry.py")
@@ -211,9 +214,48 @@ MUTATIONS = (
              "a period that is not a whole number of samples is replayed",
              tests=FAST_TESTS),
     Mutation("fast-replays-contact-loss", P,
-             "repeated and not np.all(self._truth[p:, 4] > 0)", "False",
+             "repeated and not self.separation_modelled and \\\n"
+             "                not np.all(self._truth[p:, 4] > 0)", "False",
              "an orbit with contact loss (outside the model) is replayed",
              tests=FAST_TESTS),
+    # --- real gears: tooth deviations, runout, load sharing -----------------------------------
+    Mutation("share-gap-curvature-sign", K,
+             "        C = dev[k, 2] + dev[k, 4]", "        C = dev[k, 2] - dev[k, 4]",
+             "sign: the helix form's curvature against the profile's along a line",
+             tests=REAL_GEAR_TESTS),
+    Mutation("share-gap-slope-factor", K,
+             "B = dev[k, 1] - dev[k, 3] - 2.0 * dev[k, 4] * X",
+             "B = dev[k, 1] - dev[k, 3] - dev[k, 4] * X",
+             "factor: d/dx of (X - x)^2 without its 2", tests=REAL_GEAR_TESTS),
+    Mutation("share-runout-sign", K,
+             "    run = -(P[P_E1]", "    run = (P[P_E1]",
+             "sign: an eccentricity opens the gap where it should close it",
+             tests=REAL_GEAR_TESTS),
+    Mutation("share-runout-gear-on-pinion-angle", K,
+             "(gfrac * TWO_PI + y[2])", "(frac * TWO_PI + y[2])",
+             "the gear's runout turning with the pinion", tests=REAL_GEAR_TESTS),
+    Mutation("share-gear-torque-arm", K,
+             "tg = k0s * (P[P_RHO2A] * m0 - m1)", "tg = k0s * (P[P_RHO2A] * m0 + m1)",
+             "lever arm: the gear's friction arm growing along the path (rho2 = rho2_A - x)",
+             tests=REAL_GEAR_TESTS),
+    Mutation("dev-pitch-not-projected", DEV,
+             "    pitch = (g.cumulative_pitch[j] - p.cumulative_pitch[i]) * ca",
+             "    pitch = (g.cumulative_pitch[j] - p.cumulative_pitch[i])",
+             "projection: a pitch deviation on the reference circle taken as on the line "
+             "of action", tests=REAL_GEAR_TESTS),
+    Mutation("dev-gear-profile-reversed", DEV,
+             "_poly_x(g.profile_slope, g.profile_form, 1.0, -2.0 / lp)",
+             "_poly_x(g.profile_slope, g.profile_form, -1.0, 2.0 / lp)",
+             "reversal: the gear's profile from root to tip along the path (its tip is at A)",
+             tests=REAL_GEAR_TESTS),
+    Mutation("dev-form-twice-too-wide", DEV,
+             "    form = _truncated(rng, form_tol / 4.0, form_tol, n)",
+             "    form = _truncated(rng, form_tol / 2.0, 2 * form_tol, n)",
+             "the draw: forms beyond the grade's tolerance", tests=REAL_GEAR_TESTS),
+    Mutation("share-friction-moment-order", SHARE,
+             "        piece = m * (edges[1:] ** (k + 1) - edges[:-1] ** (k + 1)) / (k + 1)",
+             "        piece = m * (edges[1:] ** (k + 1) - edges[:-1] ** (k + 1)) / (k + 2)",
+             "the friction moments' integral of s^k", tests=REAL_GEAR_TESTS),
     # --- non-stationary operation: the set point, what carries over a change ----------------
     Mutation("ns-ramp-from-the-old-target", SIM,
              '"w_from": old.value(i) - amp * math.sin(phase0)}', '"w_from": old.w_to}',

@@ -36,7 +36,7 @@ SPEC = {
     "scenario": {"kind": "onset", "onset_s": [0.3, 0.7]},
 }
 TOPICS = {"/gearbox/vibration", "/gearbox/ground_truth", "/gearbox/condition",
-          "/gearbox/stream_end", "/gearbox/units", "/clock"}
+          "/gearbox/gear_errors", "/gearbox/stream_end", "/gearbox/units", "/clock"}
 
 
 def write_spec(path: Path, doc: dict) -> Path:
@@ -315,6 +315,10 @@ def test_case_files_decode_with_rclpy_as_the_simulator_node_publishes_them(refer
                 assert message.log_time == round(k * 1e9 / 51200)
             elif channel.topic == "/gearbox/units":
                 assert msg.data == units_msg(__version__).data
+            elif channel.topic == "/gearbox/gear_errors":       # ideal gears: all zero
+                got = read_columns(msg)
+                assert list(got["tooth"]) == list(range(58)) + list(range(47))
+                assert not any(np.any(got[c]) for c in got if c not in ("wheel", "tooth"))
             elif channel.topic == "/clock":
                 assert msg.clock == time_msg(message.log_time)
             if hasattr(msg, "header"):
@@ -457,7 +461,9 @@ def _run_until(tmp_path, name, argv, allow, sig):
                 break
             time.sleep(0.01)
         os.killpg(p.pid, sig)
-        rc = p.wait(60)
+        # a hang guard, not a speed test: on a busy 2-core machine a fresh clone's
+        # process may still be compiling its kernels (numba) when the signal comes
+        rc = p.wait(300)
     deadline = time.monotonic() + 20
     while time.monotonic() < deadline:       # every process of the group has gone
         try:

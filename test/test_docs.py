@@ -34,6 +34,7 @@ from gear_sim_ros.parameters import (
     DATASET,
     DETECTOR,
     DIAGNOSTICS,
+    GEARS,
     GEOMETRY,
     MODEL,
     RECORDER,
@@ -115,7 +116,7 @@ SECTIONS = {"simulator": "Simulator", "diagnostics": "Diagnostics", "recorder": 
 
 
 @pytest.mark.parametrize("specs,name", [
-    (tuple(condition_specs(58)) + STREAM + GEOMETRY + MODEL + SAMPLING, "simulator"),
+    (tuple(condition_specs(58)) + STREAM + GEOMETRY + MODEL + SAMPLING + GEARS, "simulator"),
     (DIAGNOSTICS, "diagnostics"), (RECORDER, "recorder"), (DETECTOR, "detector"),
     (DATASET, "dataset")])
 def test_the_parameter_reference_lists_every_parameter_with_its_range(specs, name):

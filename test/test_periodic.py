@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gear_sim_ros.physics.fastpath import TOLERANCE, OrbitWatch, Snapshot, period_samples
-from gear_sim_ros.physics.simulator import GearboxSimulator
+from gear_sim_ros.physics.simulator import BLOCK_TRUTH_COLUMNS, GearboxSimulator
 
 FS = 51200
 #: replay against RK4: 100 times the switching tolerance, far below a 1 % line error
@@ -120,7 +120,7 @@ def _watch_two_periods(force):
     w = OrbitWatch(origin=0, period=p, turns=1, gear_ratio=0.5)
     t = np.linspace(0, 2 * np.pi, p, endpoint=False)
     acc = np.outer(np.sin(t), np.ones(6))
-    truth = np.outer(np.cos(t), np.ones(8))
+    truth = np.outer(np.cos(t), np.ones(len(BLOCK_TRUTH_COLUMNS)))
     truth[:, 4] = force
     snap = Snapshot(p, np.zeros(20), np.zeros(3), np.zeros(1))
     for k in (1, 2):

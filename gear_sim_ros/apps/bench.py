@@ -159,6 +159,47 @@ def fast_path_table(cfg: SimConfig, case_s: float = 20.0) -> list:
     return rows
 
 
+def real_gears_table(cfg: SimConfig, grade: str = "6", case_s: float = 20.0,
+                     seconds: float = 4.0) -> dict:
+    """Tooth deviations (docs: real gears) against ideal gears in one run: RK4's speed
+    with load sharing against RK4 with the ideal table (target >= 0.5 x), and the fast
+    path on cases of ``case_s`` at that grade against RK4 throughout (target >= 2 x),
+    with the agreement of their mesh lines and sidebands."""
+    p, fs, g = cfg.params, cfg.params.sample_rate, cfg.params.geometry
+    real = p.with_(accuracy_grade=grade)
+    cond = cfg.condition.with_(sensor_noise=0.0)
+    print(f"  real gears (ISO 1328-1:1995 grade {grade}, gear_seed {p.gear_seed}) against "
+          "ideal gears, one core:")
+    rates: dict[str, list[float]] = {"ideal": [], grade: []}
+    for _ in range(3):                      # interleaved: a shared machine drifts
+        for name, params in (("ideal", p), (grade, real)):
+            rates[name].append(_rtf(GearboxSimulator(params, cond, fast_path=False),
+                                    seconds / 3, repeats=1))
+    ideal, dev = max(rates["ideal"]), max(rates[grade])
+    print(f"    RK4, ideal gears                 : {ideal:8.2f} x real time")
+    print(f"    RK4, load sharing with deviations: {dev:8.2f} x real time, ratio "
+          f"{dev / ideal:.2f} (target >= 0.5 -> {'met' if dev / ideal >= 0.5 else 'NOT met'})")
+    n, chunk = int(round(case_s * fs)), int(fs)
+    out = {}
+    for fast in (False, True):
+        sim = GearboxSimulator(real, cond, fast_path=fast)
+        t = time.perf_counter()
+        blocks = [sim.advance(min(chunk, n - i)) for i in range(0, n, chunk)]
+        out[fast] = (time.perf_counter() - t, SimBlock.concatenate(blocks), sim.replay_from,
+                     sim.path_reason)
+    (t_rk, b_rk, _, _), (t_fp, b_fp, start, why) = out[False], out[True]
+    k = synchronous_length(fs, sim.shaft_frequency, g.teeth_pinion, g.teeth_gear)
+    f = line_frequencies(sim.mesh_frequency, sim.shaft_frequency).ravel()
+    a = line_amplitudes(b_rk.acc[-k:].T, fs, f)
+    c = line_amplitudes(b_fp.acc[-k:].T, fs, f)
+    rel = float(np.max(np.abs(c / a - 1)))
+    took = "never: " + why if start is None else f"{start / fs:.2f} s"
+    print(f"    {case_s:g} s case: RK4 {case_s / t_rk:.1f} x, fast path {case_s / t_fp:.1f} x "
+          f"real time, ratio {t_rk / t_fp:.1f} (replay from {took}; target >= 2 -> "
+          f"{'met' if t_rk / t_fp >= 2 else 'NOT met'}); lines differ by {rel * 100:.1e} %")
+    return {"rk4_ratio": dev / ideal, "fast_ratio": t_rk / t_fp, "lines_rel": rel}
+
+
 def run_benchmark(config: str | os.PathLike[str] | None = None, seconds: float = 10.0,
                   scipy_seconds: float = 0.01, quick: bool = False) -> None:
     cfg = load_config(config)
@@ -204,6 +245,7 @@ def run_benchmark(config: str | os.PathLike[str] | None = None, seconds: float =
           f"max {max(t) * 1e3:.1f} ms (target < 50 ms)")
 
     fast_path_table(cfg, 2.0 if quick else 20.0)
+    real_gears_table(cfg, case_s=2.0 if quick else 20.0, seconds=1.5 if quick else 4.0)
     if quick:
         print("  convergence: skipped (--quick)")
         return

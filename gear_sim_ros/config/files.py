@@ -31,6 +31,7 @@ NODE = "gear_simulator"
 GEOMETRY_KEYS = group_keys("geometry")
 MODEL_KEYS = group_keys("model")
 SAMPLING_KEYS = group_keys("sampling")
+GEARS_KEYS = group_keys("gears")
 
 
 @dataclass
@@ -126,7 +127,8 @@ def _group(values: dict, name: str, keys: Sequence[str], path: Path | str | None
 def parse_parameters(values: dict, path: Path | str | None = None,
                      extra_keys: Collection[str] = ()) -> SimConfig:
     """Build a :class:`SimConfig` from a ``ros__parameters`` mapping."""
-    known = set(CONDITION_KEYS) | {"seed", "geometry", "model", "sampling"} | set(extra_keys)
+    known = set(CONDITION_KEYS) | {"seed", "geometry", "model", "sampling", "gears"} \
+        | set(extra_keys)
     unknown = sorted(set(values) - known)
     if unknown:
         raise ConfigError(f"{path}: unknown parameter {unknown[0]!r}")
@@ -136,9 +138,10 @@ def parse_parameters(values: dict, path: Path | str | None = None,
         # inertia_pinion / inertia_gear absent: None, a solid disc (ModelParams.ip, .ig)
         mod = dict(_group(values, "model", MODEL_KEYS, path))
         smp = _group(values, "sampling", SAMPLING_KEYS, path)
+        gears = _group(values, "gears", GEARS_KEYS, path)
         params = ModelParams(geometry=geometry, **mod,
                              sample_rate=smp["sample_rate_hz"], substeps=smp["substeps"],
-                             table_per_mesh=smp["table_per_mesh"])
+                             table_per_mesh=smp["table_per_mesh"], **gears)
         cond = Condition.from_engineering(**{k: values[k] for k in CONDITION_KEYS if k in values})
         cond.check_for(geometry)
     except GearSimError as e:

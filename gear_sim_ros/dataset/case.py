@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from .. import topics as T
-from ..physics.stream import condition_columns
+from ..physics.stream import condition_columns, gear_error_columns
 from ..table import stamp_ns
 from .errors import DatasetError
 from .rows import TRUTH_COLUMNS, VIBRATION_COLUMNS, canonical, case_id, file_names, row_hash
@@ -177,6 +177,9 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
     truth_enc = float_table_encoder(TRUTH_COLUMNS, frame)
     try:
         w.write(T.UNITS.absolute, string_cdr(T.units_json(__version__)), 0)
+        params = case.sim.params
+        w.write(T.GEAR_ERRORS.absolute, table_cdr(gear_error_columns(params), 0, frame), 0)
+        gears = (params.accuracy_grade, params.gear_seed)
         for done, changes, b in case.chunks():
             for k, cond, mu in changes:
                 if k > 0:
@@ -184,7 +187,8 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
                 out.mu_used = mu
                 t = stamp_ns(k, fs)
                 w.write(T.CONDITION_TOPIC.absolute,
-                        table_cdr(condition_columns(cond, k, fs, mu, teeth), t, frame), t)
+                        table_cdr(condition_columns(cond, k, fs, mu, teeth, gears), t, frame),
+                        t)
             vib, truth = _rows(b, VIBRATION_COLUMNS), _rows(b, TRUTH_COLUMNS)
             for c in keep:
                 src = vib[:, VIBRATION_COLUMNS.index(c)] if c in VIBRATION_COLUMNS else \

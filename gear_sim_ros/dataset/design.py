@@ -55,6 +55,9 @@ class SpecChecker:
     def param(self, spec: ParamSpec, value: Any, key: str) -> Any:
         """A condition value (or seed) as its type, checked against its range."""
         if spec.choices:
+            if isinstance(value, int) and not isinstance(value, bool) and \
+                    str(value) in spec.choices:
+                value = str(value)          # an accuracy grade written as a number
             if not isinstance(value, str) or value not in spec.choices:
                 self.fail(key, value, allowed_text(spec))
             return value

@@ -21,7 +21,7 @@ import numpy as np
 from .. import __version__
 from ..config.errors import ConfigError
 from ..config.files import parse_yaml, read_text
-from ..parameters import DATASET, ParamSpec, condition_specs, spec_named
+from ..parameters import DATASET, GEARS, ParamSpec, condition_specs, spec_named
 from . import design as D
 from .errors import DatasetError
 from .rows import CHANNELS, VIBRATION_COLUMNS, canonical, describe, int_hash, row_hash
@@ -30,6 +30,9 @@ from .rows import CHANNELS, VIBRATION_COLUMNS, canonical, describe, int_hash, ro
 DATASET_FORMAT = 1
 FORMATS = ("mcap", "npz", "parquet")
 SEED = spec_named(DATASET, "seed")
+#: the gear pair's keys a spec may set, draw or put on its grid like a condition's
+#: (each case is then its own individual): accuracy_grade, gear_seed
+GEAR_SPECS = {s.short: s for s in GEARS}
 #: every top-level key of a spec
 TOP_KEYS = ("version", *(s.name for s in DATASET), "parameters_file", "channels", "formats",
             "base", "grid", "random", "scenario", "profile")
@@ -145,7 +148,9 @@ def _model(s: D.SpecChecker, pfile: Any, source: str,
     specs: dict[str, ParamSpec] = {sp.name: sp for sp in
                                    condition_specs(cfg.params.geometry.teeth_pinion)}
     specs["seed"] = SEED
-    return _Model({g: values[g] for g in ("geometry", "model", "sampling")}, values,
+    specs.update(GEAR_SPECS)
+    return _Model({g: values.get(g, {}) for g in ("geometry", "model", "sampling", "gears")},
+                  values,
                   cfg.condition.describe(), cfg.params.sample_rate, specs)
 
 
@@ -229,6 +234,7 @@ def _expand(s: D.SpecChecker, common: dict, base: dict, seed_fixed: int | None, 
         for draw in range(draws):
             cond = dict(base)
             cond.update({k: v for k, v in point.items() if k != "seed"})
+            gears = dict(model.parameters.get("gears", {}))
             seed = point.get("seed", seed_fixed)
             for k, dist in dists.items():
                 v = D.draw(dist, rng(k, draw))
@@ -238,12 +244,17 @@ def _expand(s: D.SpecChecker, common: dict, base: dict, seed_fixed: int | None, 
                     cond[k] = s.param(model.specs[k], v, f"random.params.{k}")
             if seed is None:
                 seed = int(rng("seed", draw).integers(0, 2 ** 31))
+            for k in GEAR_SPECS:
+                if k in cond:
+                    gears[k] = cond.pop(k)
             initial, changes = D.schedule(s, scen, cond, rng("onset", draw), fs, samples)
             if prof:
                 # its own stream: a spec without a profile keeps its rows as they were
                 changes = D.with_profile(prof, changes, rng("profile", draw), fs)
             row = {**common, "condition": cond, "initial": initial, "seed": seed,
                    "changes": changes}
+            if gears != common["parameters"].get("gears", {}):
+                row["parameters"] = {**common["parameters"], "gears": gears}
             h = row_hash(row)
             if h in seen:
                 raise DatasetError(f"{s.source}: cases {seen[h]} and {len(rows)} are "

@@ -39,19 +39,26 @@ import numpy as np
 
 #: relative tolerance of the period-to-period comparison (of each column's range)
 TOLERANCE = 1e-8
-#: at most this many pinion revolutions per period (a rational speed ratio)
+#: at most this many times the base period (one pinion revolution; with tooth
+#: deviations the hunting period) in a period of whole samples
 MAX_TURNS = 8
 #: at most this many samples in a period (memory: 14 doubles a sample)
 MAX_PERIOD_SAMPLES = 1 << 20
 #: truth columns compared (kernel order): all but the gear angle, which does
 #: not repeat with the pinion (its nominal part is added on replay)
-_TRUTH_COMPARED = (0, 2, 3, 4, 5, 6, 7)
+_TRUTH_COMPARED = (0, 2, 3, 4, 5, 6, 7, 8)
 
 
-def period_samples(sample_rate: float, pinion_speed: float) -> tuple[int, int] | None:
-    """(samples, revolutions) of the shortest period of whole samples, or None."""
+def period_samples(sample_rate: float, pinion_speed: float,
+                   turns: int = 1) -> tuple[int, int] | None:
+    """(samples, revolutions) of the shortest period of whole samples, or None.
+
+    ``turns``: the pinion revolutions after which the model repeats (1 for ideal
+    gears; with tooth deviations the hunting period z2 / gcd(z1, z2), after which
+    the same teeth meet again); the period is a multiple of it."""
     per_rev = sample_rate * 2.0 * math.pi / pinion_speed
-    for q in range(1, MAX_TURNS + 1):
+    for k in range(1, MAX_TURNS + 1):
+        q = k * turns
         n = q * per_rev
         m = round(n)
         if m >= 1 and abs(n - m) <= 1e-9 * n and m <= MAX_PERIOD_SAMPLES:
@@ -84,14 +91,18 @@ def _changed(a: np.ndarray, b: np.ndarray) -> float:
 class OrbitWatch:
     """Watches the RK4 output of one condition for its periodic steady state."""
 
-    def __init__(self, origin: int, period: int, turns: int, gear_ratio: float):
+    def __init__(self, origin: int, period: int, turns: int, gear_ratio: float,
+                 separation_modelled: bool = False):
         self.origin = origin
         self.period = period
         self.turns = turns
         # gear revolutions per period, modulo whole turns
         self.gear_step = math.fmod(turns * gear_ratio, 1.0)
         self._acc = np.empty((2 * period, 6))
-        self._truth = np.empty((2 * period, 8))
+        self._truth = np.empty((2 * period, len(_TRUTH_COMPARED) + 1))
+        #: with tooth deviations a zero mesh force is a modelled separation, not a loss
+        #: of the model's validity
+        self.separation_modelled = separation_modelled
         self._filled = 0            # samples of the current period recorded
         self._have_previous = False
         self.last_change = math.inf  # relative change at the last boundary
@@ -120,7 +131,8 @@ class OrbitWatch:
             prev_t = self._truth[:p][:, _TRUTH_COMPARED]
             self.last_change = max(_changed(cur_a, prev_a), _changed(cur_t, prev_t))
             repeated = self.last_change <= TOLERANCE
-            self.contact_lost = repeated and not np.all(self._truth[p:, 4] > 0)
+            self.contact_lost = repeated and not self.separation_modelled and \
+                not np.all(self._truth[p:, 4] > 0)
             if repeated and not self.contact_lost:
                 orbit = Orbit(snap, self._acc[p:].copy(), self._truth[p:].copy(),
                               self.gear_step, self.last_change)

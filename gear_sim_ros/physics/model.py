@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,7 @@ from ..errors import ParameterError
 from ..parameters import (
     CONDITION,
     CONDITION_KEYS,
+    GEARS,
     MODEL,
     RPM,
     SAMPLING,
@@ -28,6 +30,7 @@ from ..parameters import (
     spec_by_field,
 )
 from . import kernel as K
+from .deviations import GearErrors, draw
 from .friction import Lubricant, check_friction_model
 from .geometry import GearGeometry
 from .mesh import check_breakage_shape
@@ -57,6 +60,10 @@ class ModelParams:
     sample_rate: float = 51200.0           # Hz
     substeps: int = 4                      # RK4 steps per output sample
     table_per_mesh: int = 256              # table points per mesh period
+    accuracy_grade: str = "ideal"          # "ideal" or an ISO 1328-1:1995 grade "0".."12"
+    gear_seed: int = 0                     # which individual of that grade
+    #: deviations given tooth by tooth (they override the draw; None: drawn)
+    deviations: GearErrors | None = None
 
     def __post_init__(self) -> None:
         # store the checked, converted values (a "1e8" string from a file becomes 1e8);
@@ -73,6 +80,24 @@ class ModelParams:
             elif v is not None:
                 v = spec.check_si(v)
             object.__setattr__(self, spec.field, v)
+        for spec in GEARS:
+            v = getattr(self, spec.field)
+            if spec.choices:
+                v = str(v)          # a grade read from YAML or ROS as a number
+                if v not in spec.choices:
+                    raise ParameterError(spec.name, v, allowed_text(spec))
+            else:
+                v = int(spec.check_si(v))
+            object.__setattr__(self, spec.field, v)
+
+    @cached_property
+    def gear_errors(self) -> GearErrors | None:
+        """The gear pair's tooth deviations and runout (None: ideal gears)."""
+        if self.deviations is not None:
+            return self.deviations
+        if self.accuracy_grade == "ideal":
+            return None
+        return draw(self.geometry, int(self.accuracy_grade), self.gear_seed)
 
     @property
     def ip(self) -> float:

@@ -55,7 +55,9 @@ import numpy as np
 from ..errors import ParameterError, check_range
 from ..parameters import CONDITION, RPM, spec_by_field
 from . import kernel as K
-from .fastpath import MAX_TURNS, Orbit, OrbitWatch, Snapshot, period_samples
+from . import loadshare
+from .deviations import hunting_turns
+from .fastpath import MAX_PERIOD_SAMPLES, MAX_TURNS, Orbit, OrbitWatch, Snapshot, period_samples
 from .load import LoadNoise
 from .mesh import build_mesh_table
 from .model import (
@@ -87,6 +89,7 @@ SPEED_LOW_RPM = float(spec_by_field(CONDITION, "speed").low or 0.0)
 
 #: ground truth columns of a block (SI: rad, rad/s, N, m, N/m)
 BLOCK_TRUTH_COLUMNS = K.KERNEL_TRUTH
+N_TRUTH = len(BLOCK_TRUTH_COLUMNS)
 ACC_COLUMNS = K.ACC_COLUMNS       # the table convention's names (gear_sim_ros.table)
 
 
@@ -260,8 +263,13 @@ class GearboxSimulator:
         #: separated (or met on the back flank), which this linear mesh does not
         #: model; their output is outside the model's validity
         self.contact_loss_samples = 0
+        #: samples so far in which every contact line was out of contact (with tooth
+        #: deviations the model's separation; the mesh force is zero)
+        self.separation_samples = 0
         #: index of the first such sample (None: none yet)
         self.first_contact_loss_index: int | None = None
+        #: the tooth pairs of the hunting period (empty: ideal gears): built once
+        self._pair_table: np.ndarray = loadshare.pairs(params.geometry, params.gear_errors)
         self._profile = SpeedProfile.plan(condition, 0, params.sample_rate)
         self._knot: int | None = 0          # the next knot (None: constant set point)
         self._install(condition, condition.speed)
@@ -270,7 +278,9 @@ class GearboxSimulator:
         self._taps = K.antialias_taps(params.substeps, ANTIALIAS_DELAY_SAMPLES)
         # filter history starts at the accelerations of the initial state
         dy = np.empty(20)
-        K._rhs(self._y, dy, 0.0, self._P, self._karr, self._karr.shape[0])
+        stage = K._stage_shared if self._pairs.shape[0] else K._stage_ideal
+        stage(self._y, dy, 0.0, 0.0, 0.0, self._P, self._karr, self._karr.shape[0],
+              self._pairs, self._moments)
         a0 = dy[10 + np.array(K._ACC_DOF)]
         self._hist = np.ascontiguousarray(np.repeat(a0[None, :], 2 * self._taps.size, axis=0))
         self._arm()
@@ -290,8 +300,19 @@ class GearboxSimulator:
         karr = table.kernel_array()
         mean_row = karr.mean(axis=0)
         P = parameter_vector(p, cond, float(np.mean(table.mesh_stiffness)))
+        errors = p.gear_errors
+        pairs = self._pair_table
+        if errors is None:
+            moments = loadshare.NO_MOMENTS
+        else:
+            moments, _ = loadshare.friction_moments(
+                p.geometry, cond.friction_model, cond.lubricant, speed,
+                nominal_normal_load(p, cond), cond.fixed_coulomb_mu)
+            loadshare.set_parameters(P, p.geometry, p.k0, errors, int(cond.broken_tooth),
+                                     cond.severity, cond.breakage_shape)
         self.condition, self.table = cond, table
         self._karr, self._mean_row, self._P = karr, mean_row, P
+        self._pairs, self._moments = pairs, moments
         self._table_speed = speed
 
     def _check_noise(self, cond: Condition) -> None:
@@ -317,13 +338,13 @@ class GearboxSimulator:
         old = self.condition
         w_new = profile.value(i)
         saved = (self.condition, self.table, self._karr, self._mean_row, self._P,
-                 self._table_speed)
+                 self._table_speed, self._pairs, self._moments)
         try:
             self._install(new, w_new)
             self._check_step()
         except Exception:
             (self.condition, self.table, self._karr, self._mean_row, self._P,
-             self._table_speed) = saved
+             self._table_speed, self._pairs, self._moments) = saved
             self._arm()             # nothing changed: watch the old condition again
             raise
         # deviations are from nominal rotation: keep the actual speeds
@@ -448,14 +469,17 @@ class GearboxSimulator:
         if why:
             self.path_reason = why
             return
-        found = period_samples(self.params.sample_rate, self.condition.speed)
+        turns = 1 if self.params.gear_errors is None else hunting_turns(self.params.geometry)
+        found = period_samples(self.params.sample_rate, self.condition.speed, turns)
         if found is None:
-            self.path_reason = (f"no period of whole samples: a revolution at "
+            what = "a revolution" if turns == 1 else f"a hunting period ({turns} revolutions)"
+            self.path_reason = (f"no period of whole samples: {what} at "
                                 f"{self.condition.speed / RPM:g} rpm is not a whole number of "
                                 f"samples at {self.params.sample_rate:g} Hz (nor "
-                                f"{MAX_TURNS} of them)")
+                                f"{MAX_TURNS} of them, within {MAX_PERIOD_SAMPLES} samples)")
             return
-        self._watch = OrbitWatch(origin, found[0], found[1], self.params.geometry.ratio)
+        self._watch = OrbitWatch(origin, found[0], found[1], self.params.geometry.ratio,
+                                 separation_modelled=self.params.gear_errors is not None)
         self.path_reason = "reaching the periodic steady state"
 
     def _rk4(self, n: int, acc: np.ndarray, truth: np.ndarray,
@@ -465,7 +489,8 @@ class GearboxSimulator:
         y, clock, hist = state or (self._y, self._clock, self._hist)
         p = self.params
         K.advance(y, clock, n, p.substeps, p.step, self._P, self._karr,
-                  self._taps, hist, acc, truth, self._noise.take(n))
+                  self._taps, hist, acc, truth, self._noise.take(n), self._pairs,
+                  self._moments)
 
     def _produce(self, acc: np.ndarray, truth: np.ndarray) -> None:
         """Kernel output for the samples from ``self._index`` on."""
@@ -508,7 +533,7 @@ class GearboxSimulator:
         state = (start.y.copy(), start.clock.copy(), start.hist.copy())
         state[1][K.C_GEAR] = math.fmod(state[1][K.C_GEAR] + gear_turns, 1.0)
         if k:
-            self._rk4(k, np.empty((k, 6)), np.empty((k, 8)), state)
+            self._rk4(k, np.empty((k, 6)), np.empty((k, N_TRUTH)), state)
         return state
 
     def _materialize(self) -> None:
@@ -523,9 +548,13 @@ class GearboxSimulator:
         n = int(check_range("n", n, 0, 1 << 31, integer=True))
         p, c = self.params, self.condition
         acc = np.empty((n, 6))
-        truth = np.empty((n, 8))
+        truth = np.empty((n, N_TRUTH))
         self._produce(acc, truth)
+        # ideal gears: a negative mesh force is outside the model (it does not model
+        # separation); with deviations separation is modelled (contact_loss = 1)
         lost = np.flatnonzero(truth[:, 4] < 0.0)
+        if p.gear_errors is not None:
+            self.separation_samples += int(np.count_nonzero(truth[:, 8] >= 1.0))
         if lost.size:
             if self.first_contact_loss_index is None:
                 self.first_contact_loss_index = self._index + int(lost[0])

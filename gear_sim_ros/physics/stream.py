@@ -17,7 +17,7 @@ import numpy as np
 
 from ..parameters import condition_specs
 from ..topics import FORMAT_VERSION
-from .model import Condition
+from .model import Condition, ModelParams
 from .simulator import GearboxSimulator, SimBlock
 
 
@@ -111,8 +111,28 @@ class VibrationStream:
         return StreamBlock(block, changes)
 
 
+def gear_error_columns(params: ModelParams) -> dict:
+    """The ``gearbox/gear_errors`` table: one row per tooth of the pinion then the gear,
+    deviations in um (zeros for ideal gears)."""
+    from .deviations import TOOTH_COLUMNS, GearErrors, ToothDeviations
+    g = params.geometry
+    errors = params.gear_errors or GearErrors(ToothDeviations.ideal(g.teeth_pinion),
+                                              ToothDeviations.ideal(g.teeth_gear))
+    parts = []
+    for code, wheel in enumerate((errors.pinion, errors.gear)):
+        rows = wheel.rows_um()
+        z = rows.shape[0]
+        parts.append(np.column_stack([np.full(z, code), np.arange(z), rows,
+                                      np.full(z, wheel.eccentricity * 1e6),
+                                      np.full(z, wheel.eccentricity_phase)]))
+    table = np.concatenate(parts)
+    names = ("wheel", "tooth", *TOOTH_COLUMNS, "eccentricity_um", "eccentricity_phase_rad")
+    return {n: np.ascontiguousarray(table[:, k]) for k, n in enumerate(names)}
+
+
 def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
-                      coulomb_mu_used: float, teeth: tuple[int, int]) -> dict:
+                      coulomb_mu_used: float, teeth: tuple[int, int],
+                      gears: tuple[str, int] = ("ideal", 0)) -> dict:
     """One-row table of an operating condition (the ground-truth labels).
 
     ``friction_model`` is a code: 0 none, 1 coulomb, 2 ehl; ``breakage_shape`` a
@@ -123,7 +143,9 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
     (pinion, gear) gives ``teeth_pinion``, ``teeth_gear`` and ``ratio`` (gear
     speed / pinion speed), so that an analysis of the stream needs no parameters
     file (the shipped one is wrong when the simulator ran with another);
-    ``format_version`` the stream's format (:data:`~gear_sim_ros.topics.FORMAT_VERSION`).
+    ``gears`` (accuracy grade, gear seed) gives ``accuracy_grade`` (NaN for ideal
+    gears) and ``gear_seed`` (since format 7); ``format_version`` the stream's format
+    (:data:`~gear_sim_ros.topics.FORMAT_VERSION`).
     """
     d = cond.describe()
     f8 = lambda v: np.array([v], dtype=np.float64)  # noqa: E731
@@ -143,5 +165,7 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
     cols["teeth_pinion"] = np.array([teeth[0]], np.int32)
     cols["teeth_gear"] = np.array([teeth[1]], np.int32)
     cols["ratio"] = f8(teeth[0] / teeth[1])
+    cols["accuracy_grade"] = f8(float("nan") if gears[0] == "ideal" else float(gears[0]))
+    cols["gear_seed"] = np.array([gears[1]], np.int32)
     cols["format_version"] = np.array([FORMAT_VERSION], np.int32)
     return cols

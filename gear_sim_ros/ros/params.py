@@ -82,6 +82,11 @@ def declare(node: Node, specs: Sequence[ParamSpec], defaults: dict,
     for name in floats | float_lists:
         if name in overrides:
             overrides[name] = _as_double(overrides[name])
+    # a choice that reads as a number (an accuracy grade: -p gears.accuracy_grade:=6)
+    for spec in specs:
+        o = overrides.get(spec.name)
+        if spec.choices and o is not None and o.type_ == Parameter.Type.INTEGER:
+            overrides[spec.name] = Parameter(o.name, Parameter.Type.STRING, str(o.value))
     for s in specs:
         default = values[s.name] if values and s.name in values else default_of(s, defaults)
         if s.type is float and default is not None:

@@ -50,7 +50,7 @@ from ..parameters import (
     fixed_specs,
 )
 from ..physics.simulator import GearboxSimulator
-from ..physics.stream import VibrationStream
+from ..physics.stream import VibrationStream, gear_error_columns
 from ..table import stamp_ns
 from .bus import LocalBus, TeePublisher
 from .flow import FlowProducer
@@ -180,6 +180,10 @@ class SimulatorNode(Node):
         # the units of every column, once and latched: a recording names its own units
         self.pub_units = pub(String, T.UNITS)
         self.pub_units.publish(units_msg(__version__))
+        # the gear pair's deviations, once and latched: part of the ground truth
+        self.pub_gear_errors = pub(PointCloud2, T.GEAR_ERRORS)
+        self.pub_gear_errors.publish(table_msg(gear_error_columns(self.sim.params), 0,
+                                               self.frame_id))
         self.pub_clock = pub(ClockMsg, T.CLOCK_TOPIC)
         self.pub_diag = pub(DiagnosticArray, T.DIAGNOSTICS)
 
@@ -371,7 +375,9 @@ class SimulatorNode(Node):
         geo = self.sim.params.geometry
         for index, cond, mu in sb.changes:
             cols = condition_columns(cond, index, self.fs, mu,
-                                     teeth=(geo.teeth_pinion, geo.teeth_gear))
+                                     teeth=(geo.teeth_pinion, geo.teeth_gear),
+                                     gears=(self.sim.params.accuracy_grade,
+                                            self.sim.params.gear_seed))
             self.pub_cond.publish(table_msg(cols, stamp_ns(index, self.fs), self.frame_id))
         vib = VIBRATION.empty(b.n)
         for k, name in enumerate(T.VIBRATION.columns):

@@ -1,0 +1,120 @@
+"""Load sharing with tooth deviations: the kernel's pair table, friction moments, P.
+
+With ideal gears the mesh is linear in the deflection at each angle, K_m(theta)
+delta_n, and one table over a pinion revolution holds it (:mod:`.mesh`). With
+tooth deviations (:mod:`.deviations`) every point s of every contact line has
+its own gap e(s), and the mesh force is
+
+    F_el = integral over the lines in contact of k0 (delta_n - e(s))^+ dl,
+
+so a pair that stands proud carries more, and a low pair leaves contact when the
+deflection does not reach its gap (at light load, or in an impact). The gaps of
+one pair are quadratic along its line (pitch, profile and helix slopes and
+parabolic forms, :func:`~gear_sim_ros.physics.deviations.pair_table`), so the
+kernel integrates (delta - e)^+ in closed form, pair by pair, at every
+right-hand side (:func:`~gear_sim_ros.physics.kernel._mesh_shared`): no table
+over the hunting period is needed beyond one row per pair.
+
+* **Separation is modelled**: a line out of contact carries nothing; when every
+  line is out the mesh force is zero until contact returns. The damping force
+  C_m/K_m K_contact d(delta)/dt acts with the stiffness in contact, and the
+  total force is never negative (a contact pushes, never pulls). Contact on the
+  back flanks (backlash) is out of scope: the gears would pass through each
+  other's back flanks, which a real pair with its backlash of tens of um does
+  not reach at these gaps.
+* **Friction** follows the load each line carries: the friction force and the
+  torques are integrals of mu(x) sgn(V_s(x)) times that load (and the torque
+  arms), from cumulative moment tables M_k(x) = int_0^x mu sgn s^k ds, k = 0..3;
+  the dynamic mesh force scales them as for ideal gears. mu itself is evaluated
+  at the nominal mean load per unit length (the EHL model's mean contact
+  pressure), not at each line's own load: a simplification.
+* **Runout**: each wheel's eccentricity adds -E cos(beta_b) sin(theta + phase) to
+  the gap of every line, theta the wheel's actual angle.
+* **A broken tooth** loses the same part of its line as with ideal gears
+  (:mod:`.mesh`: entering, leaving, tip, uniform), on top of its deviations.
+* **Not band-averaged**: the ideal tables are averaged over the Hertzian contact
+  width (:mod:`.mesh`); this evaluation integrates the idealised line contact
+  (the corners of L(theta) at the path's ends stay corners, -0.05 % of the first
+  mesh harmonic is the size of the difference).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..parameters import BREAKAGE_SHAPES
+from . import kernel as K
+from .deviations import GearErrors, hunting_turns, pair_table, runout_parameters
+from .friction import Lubricant, mean_ehl_mu, mu_along_path, path_kinematics
+from .geometry import GearGeometry
+from .mesh import tip_loss_start
+
+#: cells of the friction moment tables along the path of contact
+MOMENT_CELLS = 512
+
+#: what the kernel gets for ideal gears: no pairs, no moments
+NO_PAIRS = np.zeros((0, 6))
+NO_MOMENTS = np.zeros((1, 4))
+
+
+def friction_moments(geom: GearGeometry, friction_model: str, lubricant: Lubricant,
+                     pinion_speed: float, normal_load: float, coulomb_mu: float | None,
+                     cells: int = MOMENT_CELLS) -> tuple[np.ndarray, float]:
+    """(cells + 1, 4) cumulative moments M_k at the cell edges, and the coulomb mu
+    (NaN otherwise). ``friction_model`` none: (1, 4) zeros (the kernel skips
+    friction)."""
+    if friction_model == "none":
+        return NO_MOMENTS.copy(), float("nan")
+    edges = moment_edges(geom, cells)
+    cells = edges.size - 1
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    kin = path_kinematics(geom, mid, pinion_speed)
+    w_mean = normal_load / geom.mean_contact_length
+    mu_c = float("nan")
+    if friction_model == "coulomb":
+        mu_c = (mean_ehl_mu(geom, lubricant, pinion_speed, w_mean)
+                if coulomb_mu is None else float(coulomb_mu))
+        mu = np.full(cells, mu_c)
+    else:
+        mu = mu_along_path(geom, lubricant, kin, w_mean)
+    m = mu * kin.slide_sign
+    out = np.zeros((cells + 1, 4))
+    for k in range(4):
+        # exact integral of the cell-wise constant m times s^k over each cell
+        piece = m * (edges[1:] ** (k + 1) - edges[:-1] ** (k + 1)) / (k + 1)
+        out[1:, k] = np.cumsum(piece)
+    return np.ascontiguousarray(out), mu_c
+
+
+def moment_edges(geom: GearGeometry, cells: int = MOMENT_CELLS) -> np.ndarray:
+    """Uniform cell edges from A with one edge on the pitch point (where the sliding,
+    and so the friction, reverses), covering the path of contact."""
+    xp = geom.pitch_point_x
+    dx = xp / max(1, round(xp / (geom.path_length / cells)))
+    n = math.ceil(geom.path_length / dx - 1e-9)
+    return np.arange(n + 1) * dx
+
+
+def set_parameters(P: np.ndarray, geom: GearGeometry, k0: float, errors: GearErrors,
+                   broken_tooth: int, severity: float, breakage_shape: str,
+                   cells: int = MOMENT_CELLS) -> None:
+    """The load-sharing entries of the kernel's parameter vector, in place."""
+    P[K.P_LP], P[K.P_SPAN], P[K.P_PBT] = geom.path_length, geom.line_span, geom.base_pitch
+    P[K.P_Z1] = geom.teeth_pinion
+    P[K.P_NPAIR] = geom.teeth_pinion * hunting_turns(geom)
+    P[K.P_K0S] = k0 / math.sin(geom.base_helix_angle)
+    P[K.P_E1], P[K.P_PH1], P[K.P_E2], P[K.P_PH2] = runout_parameters(geom, errors)
+    P[K.P_RHO1A] = geom.rho1_start
+    P[K.P_RHO2A] = geom.line_of_action_length - geom.rho1_start
+    edges = moment_edges(geom, cells)
+    P[K.P_MDX] = edges[1] - edges[0]
+    P[K.P_BROKEN] = float(broken_tooth) if severity > 0.0 else -1.0
+    P[K.P_SHAPE] = BREAKAGE_SHAPES.index(breakage_shape)
+    P[K.P_SEV] = tip_loss_start(geom, severity) if breakage_shape == "tip" else severity
+
+
+def pairs(geom: GearGeometry, errors: GearErrors | None) -> np.ndarray:
+    """The kernel's pair table (empty for ideal gears)."""
+    return NO_PAIRS if errors is None else pair_table(geom, errors)

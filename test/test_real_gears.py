@@ -1,0 +1,276 @@
+"""Real gears: tooth deviations by accuracy grade, runout and load sharing.
+
+Every reference is written here from the definitions, not from the package's
+algebra: ISO 1328-1:1995's formulas for the tolerances; a slice-by-slice sum of
+k0 (delta - e)^+ dl along every contact line, with the gap e computed point by
+point from each tooth's deviations (the package integrates a quadratic gap in
+closed form from a pair table); the quasi-static transmission error of an
+eccentric wheel; the friction dissipation from the sliding speed.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from gear_sim_ros.physics import kernel as K
+from gear_sim_ros.physics import loadshare
+from gear_sim_ros.physics.deviations import (
+    GearErrors,
+    ToothDeviations,
+    draw,
+    hunting_turns,
+    pair_table,
+)
+from gear_sim_ros.physics.geometry import GearGeometry
+from gear_sim_ros.physics.mesh import contact_length_table
+from gear_sim_ros.physics.model import Condition, nominal_normal_load, parameter_vector
+from gear_sim_ros.physics.simulator import GearboxSimulator
+
+FS = 51200.0
+RPM = 2 * math.pi / 60
+
+
+# --- ISO 1328-1:1995, written from the standard's grade-5 formulas -----------------
+def _round_iso(v):
+    if v > 10:
+        return float(round(v))
+    if v >= 5:
+        return round(2 * v) / 2
+    return round(10 * v) / 10
+
+
+def iso_tolerances(q, mn, d, b):
+    k = math.sqrt(2.0) ** (q - 5)
+    fp = (0.3 * mn + 1.25 * math.sqrt(d) + 7) * k
+    return {
+        "f_pt": _round_iso((0.3 * (mn + 0.4 * math.sqrt(d)) + 4) * k),
+        "F_p": _round_iso(fp),
+        "F_a": _round_iso((3.2 * math.sqrt(mn) + 0.22 * math.sqrt(d) + 0.7) * k),
+        "f_fa": _round_iso((2.5 * math.sqrt(mn) + 0.17 * math.sqrt(d) + 0.5) * k),
+        "f_Ha": _round_iso((2 * math.sqrt(mn) + 0.14 * math.sqrt(d) + 0.5) * k),
+        "F_b": _round_iso((0.1 * math.sqrt(d) + 0.63 * math.sqrt(b) + 4.2) * k),
+        "f_b": _round_iso((0.07 * math.sqrt(d) + 0.45 * math.sqrt(b) + 3) * k),
+        "F_r": _round_iso(0.8 * fp),
+    }
+
+
+def _geometry(z1, z2, mn, beta, b, eps=1.5):
+    return GearGeometry.from_table(teeth_pinion=z1, teeth_gear=z2, normal_module_mm=mn,
+                                   normal_pressure_angle_deg=20.0, helix_angle_deg=beta,
+                                   face_width_mm=b, eps_alpha=eps, mass_pinion_kg=1.0,
+                                   mass_gear_kg=1.0)
+
+
+def _shape_range(slope, form):
+    xi = np.linspace(-1, 1, 4001)
+    return np.ptp(slope * xi / 2 + form * (xi ** 2 - 1 / 3))
+
+
+@pytest.mark.parametrize("z1,z2,mn,beta,b", [
+    (58, 47, 1.25, 27.0, 25.0),        # the paper's pair
+    (21, 73, 4.0, 15.0, 60.0),         # an industrial reducer stage
+    (90, 31, 0.8, 20.0, 8.0)])         # a small fine-module pair
+@pytest.mark.parametrize("grade", [3, 6, 9])
+def test_drawn_deviations_lie_within_the_grade_tolerances(z1, z2, mn, beta, b, grade):
+    geom = _geometry(z1, z2, mn, beta, b)
+    beyond, total, sd = 0, 0, []
+    for seed in range(4):
+        e = draw(geom, grade, seed)
+        for wheel, z in ((e.pinion, z1), (e.gear, z2)):
+            d = mn * z / math.cos(math.radians(beta))
+            t = iso_tolerances(grade, mn, d, b)
+            eps = 1e-9
+            fpt = np.abs(wheel.single_pitch) * 1e6
+            assert fpt.max() <= t["f_pt"] + eps
+            assert np.ptp(wheel.cumulative_pitch) * 1e6 <= t["F_p"] + eps
+            assert np.abs(wheel.profile_slope).max() * 1e6 <= t["f_Ha"] + eps
+            assert np.abs(wheel.profile_form).max() * 1e6 <= t["f_fa"] + eps
+            assert np.abs(wheel.helix_slope).max() * 1e6 <= t["f_b"] + eps
+            assert np.abs(wheel.helix_form).max() * 1e6 <= t["f_b"] + eps
+            for s, f in zip(wheel.profile_slope * 1e6, wheel.profile_form * 1e6, strict=True):
+                assert _shape_range(s, f) <= t["F_a"] * (1 + 1e-3)
+            for s, f in zip(wheel.helix_slope * 1e6, wheel.helix_form * 1e6, strict=True):
+                assert _shape_range(s, f) <= t["F_b"] * (1 + 1e-3)
+            # a pure eccentricity e gives a radial runout of 2 e
+            assert 2 * wheel.eccentricity * 1e6 <= t["F_r"] + eps
+            # the cumulative pitch closes over the revolution
+            assert abs(wheel.single_pitch.sum()) < 1e-15
+            beyond += int(np.count_nonzero(fpt > 0.75 * t["f_pt"]))
+            total += z
+            sd.append(np.std(wheel.profile_form * 1e6) / t["f_fa"])
+    # mostly well inside: a quarter of the tolerance is the standard deviation drawn
+    assert beyond / total < 0.05
+    assert 0.15 < float(np.mean(sd)) < 0.3
+
+
+def test_each_seed_is_an_individual_and_the_same_seed_the_same(cfg):
+    g = cfg.params.geometry
+    a, b, c = draw(g, 6, 1), draw(g, 6, 1), draw(g, 6, 2)
+    assert np.array_equal(a.pinion.cumulative_pitch, b.pinion.cumulative_pitch)
+    assert not np.allclose(a.pinion.cumulative_pitch, c.pinion.cumulative_pitch)
+    assert hunting_turns(g) == 47
+
+
+# --- load sharing: slice by slice, from the deviations' definitions -----------------
+def _material(slope, form, xi):
+    return slope * xi / 2 + form * (xi * xi - 1 / 3)
+
+
+def ref_mesh(geom, errors, u, theta_p, theta_g, delta, k0, mu=0.0, n=20000):
+    """(F, contact length, friction force on the pinion along +x) by slicing every line
+    into n points across the face."""
+    z1, z2 = geom.teeth_pinion, geom.teeth_gear
+    pbt, lp, b = geom.base_pitch, geom.path_length, geom.face_width
+    bb, at = geom.base_helix_angle, geom.transverse_pressure_angle
+    w = (np.arange(n) + 0.5) * b / n
+    dl = b / n / math.cos(bb)
+    p, g = errors.pinion, errors.gear
+    F = length = ff = 0.0
+    for m in range(int(math.floor(u)) - 6, int(math.floor(u)) + 1):
+        X = (u - m) * pbt
+        x = X - w * math.tan(bb)
+        inside = (x >= 0) & (x <= lp)
+        if not inside.any():
+            continue
+        i, j = m % z1, m % z2
+        mat = ((p.cumulative_pitch[i] - g.cumulative_pitch[j]) * math.cos(at)
+               + _material(p.profile_slope[i], p.profile_form[i], 2 * x / lp - 1)
+               + _material(g.profile_slope[j], g.profile_form[j], 1 - 2 * x / lp)
+               + _material(p.helix_slope[i], p.helix_form[i], 2 * w / b - 1)
+               + _material(g.helix_slope[j], g.helix_form[j], 2 * w / b - 1)
+               + p.eccentricity * math.sin(theta_p + p.eccentricity_phase)
+               + g.eccentricity * math.sin(theta_g + g.eccentricity_phase))
+        gap = -math.cos(bb) * mat
+        load = np.where(inside, k0 * np.maximum(delta - gap, 0.0), 0.0)
+        F += load.sum() * dl
+        length += np.count_nonzero(inside & (delta > gap)) * dl
+        # sliding: V_s = w1 rho1 - w2 rho2 changes sign at the pitch point
+        rho1 = geom.rho1_start + x
+        rho2 = geom.line_of_action_length - rho1
+        vs = rho1 - geom.teeth_pinion / geom.teeth_gear * rho2
+        ff += -(mu * np.sign(vs) * load).sum() * dl
+    return F, length, ff
+
+
+@pytest.fixture(scope="module")
+def grade8(cfg):
+    return draw(cfg.params.geometry, 8, 3)
+
+
+def _kernel_inputs(cfg, errors, friction="coulomb", mu=0.05):
+    p = cfg.params
+    cond = Condition(friction_model=friction, coulomb_mu_mode="fixed", coulomb_mu=mu)
+    P = parameter_vector(p, cond, 4.9e8)
+    loadshare.set_parameters(P, p.geometry, p.k0, errors, 0, 0.0, "entering")
+    mom, _ = loadshare.friction_moments(p.geometry, friction, cond.lubricant, cond.speed,
+                                        nominal_normal_load(p, cond), mu)
+    return P, pair_table(p.geometry, errors), mom
+
+
+def test_load_sharing_matches_the_slice_by_slice_reference(cfg, grade8):
+    geom, k0 = cfg.params.geometry, cfg.params.k0
+    P, dev, mom = _kernel_inputs(cfg, grade8)
+    rng = np.random.default_rng(7)
+    h = geom.teeth_pinion * hunting_turns(geom)
+    partial = 0
+    for _ in range(60):
+        u = rng.uniform(0, h)
+        tp, tg = rng.uniform(0, 2 * math.pi, 2)
+        delta = rng.uniform(-10e-6, 25e-6)
+        force, kc, ffr, _, _, loss = K._mesh_shared(u, tp, tg, delta, P, dev, mom)
+        rF, rlen, rff = ref_mesh(geom, grade8, u, tp, tg, delta, k0, mu=0.05)
+        scale = k0 * geom.mean_contact_length * 1e-6      # the force of 1 um on every line
+        assert force == pytest.approx(rF, abs=2e-3 * scale + 1e-3 * rF)
+        assert kc / k0 == pytest.approx(rlen, abs=2e-3 * geom.mean_contact_length)
+        # friction reverses at the pitch line, so its net is a difference of large parts:
+        # its tolerance is a fraction of mu F (the friction if it all pushed one way)
+        assert ffr == pytest.approx(rff, abs=3e-3 * 0.05 * max(rF, scale))
+        partial += 0.02 < loss < 0.98
+    assert partial >= 10             # the draw tests partial contact, not only all or none
+
+
+def test_without_deviations_the_contact_length_is_the_closed_form(cfg):
+    geom, k0 = cfg.params.geometry, cfg.params.k0
+    ideal = GearErrors(ToothDeviations.ideal(58), ToothDeviations.ideal(47))
+    P, dev, mom = _kernel_inputs(cfg, ideal, friction="none")
+    angle, length = contact_length_table(geom, per_mesh=64)
+    for a, L in zip(angle[::37], length[::37], strict=True):
+        u = a * 58 / (2 * math.pi)
+        force, kc, *_ = K._mesh_shared(u, 0.0, 0.0, 2e-6, P, dev, mom)
+        assert kc == pytest.approx(k0 * L, rel=1e-9)
+        assert force == pytest.approx(k0 * L * 2e-6, rel=1e-9)
+
+
+def _one_low_tooth(tooth=20, pitch_um=-6.0):
+    pin = ToothDeviations.ideal(58)
+    cum = np.zeros(58)
+    cum[tooth] = pitch_um * 1e-6
+    pin = ToothDeviations(cum, pin.profile_slope, pin.profile_form, pin.helix_slope,
+                          pin.helix_form)
+    return GearErrors(pin, ToothDeviations.ideal(47))
+
+
+def _static_deflection(p, F, TE):
+    """delta_n from the transmission error with the bearings' static deflections."""
+    g = p.geometry
+    cb, sb = math.cos(g.base_helix_angle), math.sin(g.base_helix_angle)
+    ky = 1 / p.bearing_stiffness_pinion[1] + 1 / p.bearing_stiffness_gear[1]
+    kz = 1 / p.bearing_stiffness_pinion[2] + 1 / p.bearing_stiffness_gear[2]
+    return cb * TE - cb * cb * F * ky - sb * sb * F * kz
+
+
+def test_a_low_tooth_leaves_contact_and_the_quasi_static_force_is_the_reference(cfg):
+    """Pinion tooth 20 stands 6 um behind (its gap, 5.0 um on the normal, is over three
+    times the 1.5 um static deflection at 20 N m): over its whole mesh cycle at 30 rpm
+    (quasi-static: 29 Hz mesh against kHz modes) the simulated mesh force equals the
+    reference's at the simulated deflection within 1 %, and the tooth is out of contact."""
+    errors = _one_low_tooth()
+    p = cfg.params.with_(deviations=errors)
+    cond = Condition(friction_model="none", speed=30 * RPM)
+    sim = GearboxSimulator(p, cond, fast_path=False)
+    n = int(1.0 * FS)
+    b = sim.advance(n)
+    theta = np.unwrap(b.column("pinion_angle"))
+    theta -= 2 * math.pi * round(theta[0] / (2 * math.pi))      # from 0, not 2 pi - 0
+    u = theta * 58 / (2 * math.pi)
+    F, TE = b.column("mesh_force"), b.column("transmission_error")
+    delta = _static_deflection(p, F, TE)
+    cycle = np.flatnonzero((u > 20.05) & (u < 20 + 4.5))      # tooth 20's lines in the path
+    assert cycle.size > 5000
+    worst = 0.0
+    out_of_contact = 0
+    for k in cycle[::97]:
+        rF, rlen, _ = ref_mesh(p.geometry, errors, u[k], 0.0, 0.0, delta[k], p.k0)
+        worst = max(worst, abs(F[k] - rF) / F[k])
+        # the low tooth's own line carries nothing
+        alone = ref_mesh(p.geometry, _one_low_tooth(pitch_um=0.0), u[k], 0, 0, delta[k], p.k0)
+        out_of_contact += rlen < alone[1] - 1e-3
+    assert worst < 0.01
+    assert out_of_contact > 0.8 * len(cycle[::97])
+    assert b.column("contact_loss")[cycle].max() > 0.1
+
+
+def test_an_eccentricity_is_the_quasi_static_transmission_error_at_its_shaft_rate(cfg):
+    """Eccentricities of 10 um (pinion) and 6 um (gear): at 120 rpm the transmission
+    error (rb1 theta_p - rb2 theta_g, on the line of action) has a component at each
+    wheel's shaft rate equal to its eccentricity (its projection on the line of action
+    swings by +-E) within 2 %."""
+    z = ToothDeviations.ideal
+    pin, gear = z(58), z(47)
+    errors = GearErrors(
+        ToothDeviations(pin.cumulative_pitch, pin.profile_slope, pin.profile_form,
+                        pin.helix_slope, pin.helix_form, 10e-6, 0.4),
+        ToothDeviations(gear.cumulative_pitch, gear.profile_slope, gear.profile_form,
+                        gear.helix_slope, gear.helix_form, 6e-6, 2.1))
+    p = cfg.params.with_(deviations=errors)
+    sim = GearboxSimulator(p, Condition(friction_model="none", speed=120 * RPM),
+                           fast_path=False)
+    sim.advance(int(0.3 * FS))
+    b = sim.advance(int(1.5 * FS))              # three pinion revolutions
+    tp, tg = b.column("pinion_angle"), b.column("gear_angle")
+    te = b.column("transmission_error")
+    A = np.stack([np.sin(tp), np.cos(tp), np.sin(tg), np.cos(tg), np.ones_like(tp)], axis=1)
+    c, *_ = np.linalg.lstsq(A, te, rcond=None)
+    assert math.hypot(c[0], c[1]) == pytest.approx(10e-6, rel=0.02)
+    assert math.hypot(c[2], c[3]) == pytest.approx(6e-6, rel=0.02)
