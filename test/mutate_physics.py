@@ -342,6 +342,11 @@ class Snapshot:
         return snap
 
 
+#: the kernel holds its integrator twice (ideal gears, load sharing: one body, see
+#: kernel.advance): a mutant of that body changes both copies
+_ALLOWED_COUNTS = {K: (1, 2)}
+
+
 def check_applies(mutations, package: Path) -> list[str]:
     """Problems with mutations that no longer match the source (empty: all apply)."""
     problems = []
@@ -351,7 +356,7 @@ def check_applies(mutations, package: Path) -> list[str]:
             problems.append(f"{m.name}: {path} does not exist")
             continue
         n = path.read_text(encoding="utf-8").count(m.original)
-        if n != 1:
+        if n not in _ALLOWED_COUNTS.get(m.file, (1,)):
             problems.append(f"{m.name}: {m.file} contains {m.original!r} {n} times "
                             "(expected exactly once)")
     return problems
@@ -365,7 +370,7 @@ def make_copy(snap: Snapshot, mutation: Mutation | None) -> Path:
     if mutation is not None:
         path = tmp / "gear_sim_ros" / mutation.file
         text = path.read_text(encoding="utf-8")
-        if text.count(mutation.original) != 1:
+        if text.count(mutation.original) not in _ALLOWED_COUNTS.get(mutation.file, (1,)):
             raise SystemExit(f"mutation {mutation.name} no longer applies to {mutation.file}")
         new = text.replace(mutation.original, mutation.replacement)
         assert new != text

@@ -9,6 +9,7 @@ eccentric wheel; the friction dissipation from the sliding speed.
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -274,3 +275,139 @@ def test_an_eccentricity_is_the_quasi_static_transmission_error_at_its_shaft_rat
     c, *_ = np.linalg.lstsq(A, te, rcond=None)
     assert math.hypot(c[0], c[1]) == pytest.approx(10e-6, rel=0.02)
     assert math.hypot(c[2], c[3]) == pytest.approx(6e-6, rel=0.02)
+
+
+
+def _friction_power(geom, errors, u, theta_p, theta_g, delta, k0, mu, speed, n=20000):
+    """Friction loss [W]: mu times each point's load times its sliding speed
+    |w1 rho1 - w2 rho2|, summed over the lines by slices (as ref_mesh)."""
+    z1, z2 = geom.teeth_pinion, geom.teeth_gear
+    pbt, lp, b = geom.base_pitch, geom.path_length, geom.face_width
+    bb, at = geom.base_helix_angle, geom.transverse_pressure_angle
+    w = (np.arange(n) + 0.5) * b / n
+    dl = b / n / math.cos(bb)
+    p, g = errors.pinion, errors.gear
+    total = 0.0
+    for m in range(int(math.floor(u)) - 6, int(math.floor(u)) + 1):
+        X = (u - m) * pbt
+        x = X - w * math.tan(bb)
+        inside = (x >= 0) & (x <= lp)
+        if not inside.any():
+            continue
+        i, j = m % z1, m % z2
+        mat = ((p.cumulative_pitch[i] - g.cumulative_pitch[j]) * math.cos(at)
+               + _material(p.profile_slope[i], p.profile_form[i], 2 * x / lp - 1)
+               + _material(g.profile_slope[j], g.profile_form[j], 1 - 2 * x / lp)
+               + _material(p.helix_slope[i], p.helix_form[i], 2 * w / b - 1)
+               + _material(g.helix_slope[j], g.helix_form[j], 2 * w / b - 1)
+               + p.eccentricity * math.sin(theta_p + p.eccentricity_phase)
+               + g.eccentricity * math.sin(theta_g + g.eccentricity_phase))
+        load = np.where(inside, k0 * np.maximum(delta + math.cos(bb) * mat, 0.0), 0.0)
+        rho1 = geom.rho1_start + x
+        rho2 = geom.line_of_action_length - rho1
+        vs = speed * (rho1 - z1 / z2 * rho2)
+        total += (mu * load * np.abs(vs)).sum() * dl
+    return total
+
+
+def test_the_power_balance_closes_with_deviations_and_friction(cfg):
+    """Motor power minus load power (the PI drive's integral state holds the surplus
+    torque) equals the friction loss, computed here point by point from each line's load
+    at the simulated deflection times mu |V_s|, averaged over one hunting period (the
+    vibration's damping losses are below 1 % of it)."""
+    p = cfg.params.with_(accuracy_grade="6", gear_seed=2)
+    errors, g = p.gear_errors, p.geometry
+    mu = 0.05
+    cond = Condition(friction_model="coulomb", coulomb_mu_mode="fixed", coulomb_mu=mu)
+    sim = GearboxSimulator(p, cond, fast_path=False)
+    sim.advance(int(1.0 * FS))
+    h = g.teeth_pinion * hunting_turns(g)
+    per = hunting_turns(g) * 2048                 # one hunting period at 1500 rpm
+    cb, sb = math.cos(g.base_helix_angle), math.sin(g.base_helix_angle)
+    tm, loss = [], []
+    for _ in range(240):
+        sim.advance(per // 240)
+        y, clock = sim.state, sim._clock
+        theta_p = clock[K.C_PINION] * 2 * math.pi + y[1]
+        u = ((clock[K.C_REV] + clock[K.C_PINION]) * g.teeth_pinion
+             + y[1] * g.teeth_pinion / (2 * math.pi)) % h
+        delta = cb * (g.base_radius_pinion * y[1] - g.base_radius_gear * y[2] + y[6] - y[7]) \
+            + sb * (y[8] - y[9])
+        tm.append(y[0])
+        loss.append(_friction_power(g, errors, u, theta_p,
+                                    clock[K.C_GEAR] * 2 * math.pi + y[2], delta, p.k0, mu,
+                                    cond.speed))
+    surplus = -sim._P[K.P_KI] * np.mean(tm) * cond.speed
+    assert 1.0 < np.mean(loss) < 200.0
+    assert surplus == pytest.approx(np.mean(loss), rel=0.02)
+
+
+def test_a_simulator_process_with_a_grade_publishes_its_gears(tmp_path):
+    """``-p gears.accuracy_grade:=6`` (a number on the command line) starts a grade-6
+    pair in another process; its latched gearbox/gear_errors equals the draw, and the
+    condition carries the grade and seed."""
+    import os
+    import subprocess
+    import sys
+
+    from ros_graph import Graph
+    from sensor_msgs.msg import PointCloud2
+
+    from gear_sim_ros.config.files import load_config
+    from gear_sim_ros.ros.qos import CONDITION_QOS, LATCHED_QOS
+    from gear_sim_ros.table import read_columns
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root))
+    g = Graph()
+    got = {}
+    node = g.node("gears_probe")
+    node.create_subscription(PointCloud2, "gearbox/gear_errors",
+                             lambda m: got.setdefault("errors", read_columns(m)), LATCHED_QOS)
+    node.create_subscription(PointCloud2, "gearbox/condition",
+                             lambda m: got.setdefault("cond", read_columns(m)), CONDITION_QOS)
+    sim = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "simulator", "--ros-args",
+                            "-p", "gears.accuracy_grade:=6", "-p", "gears.gear_seed:=5",
+                            "-p", "duration_s:=1.0", "-p", "settle_s:=0.0"],
+                           cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    try:
+        assert g.spin_until(lambda: len(got) == 2, timeout=120), sim.stderr
+        out, err = sim.communicate(timeout=120)
+    finally:
+        if sim.poll() is None:
+            sim.kill()
+        g.close()
+    assert sim.returncode == 0, err
+    want = draw(load_config().params.geometry, 6, 5)
+    e = got["errors"]
+    pinion = e["wheel"] == 0
+    np.testing.assert_allclose(e["cumulative_pitch_um"][pinion],
+                               want.pinion.cumulative_pitch * 1e6, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(e["helix_form_um"][~pinion], want.gear.helix_form * 1e6,
+                               rtol=1e-6, atol=1e-6)
+    assert got["cond"]["accuracy_grade"][0] == 6 and got["cond"]["gear_seed"][0] == 5
+
+
+def test_a_dataset_spec_puts_the_grade_on_its_grid(tmp_path):
+    """accuracy_grade and gear_seed in a spec: each case its own individual, in its
+    manifest row and its recording."""
+    from test_dataset import write_spec
+
+    from gear_sim_ros.dataset.spec import load_spec
+    spec = write_spec(tmp_path / "spec.yaml", {
+        "seed": 1, "duration_s": 0.2, "settle_s": 0.0, "scenario": "none",
+        "grid": {"accuracy_grade": ["ideal", 5, 9]}, "base": {"gear_seed": 3}})
+    rows = load_spec(spec).rows
+    assert [r["parameters"]["gears"] for r in rows] == [
+        {"accuracy_grade": "ideal", "gear_seed": 3}, {"accuracy_grade": "5", "gear_seed": 3},
+        {"accuracy_grade": "9", "gear_seed": 3}]
+    assert "accuracy_grade" not in rows[0]["condition"]
+
+
+def test_the_two_integrators_are_one_body():
+    """kernel.advance_ideal and advance_shared differ only in their right-hand side."""
+    import inspect
+    ideal = inspect.getsource(K.advance_ideal.py_func)
+    shared = inspect.getsource(K.advance_shared.py_func)
+    assert shared.replace("advance_shared", "advance_ideal").replace(
+        "_stage_shared", "_stage_ideal") == ideal

@@ -341,19 +341,27 @@ def test_replay_from_a_start_time_gives_the_condition_in_force(recording):
     """--start skips the latched condition messages before it: the replay sends the
     last one first, so a consumer knows the fault it is looking at."""
     pytest.importorskip("rclpy")
+    from mcap.reader import make_reader
     from ros_graph import Graph
     from sensor_msgs.msg import PointCloud2
 
     from gear_sim_ros.ros.qos import CONDITION_QOS
     from gear_sim_ros.ros.replay_node import ReplayNode
+
+    # the start: 1 s of recording time after the onset was logged (read from the file,
+    # so that the test holds however fast the recording ran)
+    with open(recording, "rb") as f:
+        stats = make_reader(f).get_summary().statistics
+    onset = [log for _t, _ty, log, _pub, m in iter_messages(recording, ["/gearbox/condition"])
+             if read_columns(m)["severity"][0] == 1.0][0]
+    start_s = (onset - stats.message_start_time) / 1e9 + 1.0
+    assert start_s < (stats.message_end_time - stats.message_start_time) / 1e9
     g = Graph()
     try:
         got = []
         g.node().create_subscription(PointCloud2, "/gearbox/condition",
                                      lambda m: got.append(read_columns(m)), CONDITION_QOS)
-        # recording time runs 3 x faster than stream time here: 15 s of it is 45 s
-        # of stream, after the fault onset at 30 s
-        g.add(ReplayNode(str(recording), rate=20.0, start_s=15.0, context=g.ctx,
+        g.add(ReplayNode(str(recording), rate=20.0, start_s=start_s, context=g.ctx,
                          topic_names=["/gearbox/condition", "/gearbox/vibration"],
                          shutdown_when_done=False))
         g.spin_until(lambda: got, timeout=30)

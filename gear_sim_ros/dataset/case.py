@@ -65,11 +65,18 @@ class CaseSimulation:
         sim.advance(self.settle)
         self.sim = sim
         self._loss0 = getattr(sim, "contact_loss_samples", 0)
+        self._sep0 = sim.separation_samples
         self.stream = VibrationStream(sim, [ScheduledChange((self.settle + k) / fs, ch)
                                             for k, ch in row["changes"]])
         self.integrate_s = time.perf_counter() - t
         bs = int(row["block_size"])
         self.chunk = bs * max(1, CHUNK_SAMPLES // bs)
+
+    @property
+    def separation_samples(self) -> int:
+        """Recorded samples in which every contact line was out of contact (with tooth
+        deviations, where separation is modelled; 0 for ideal gears)."""
+        return int(self.sim.separation_samples - self._sep0)
 
     @property
     def contact_loss_samples(self) -> int:
@@ -151,6 +158,7 @@ def run_case(row: dict, out_dir: str) -> dict:
             "blocks": written.blocks, "coulomb_mu_used": float(written.mu_used),
             "integrate_s": case.integrate_s,
             "contact_loss_samples": case.contact_loss_samples,
+            "separation_samples": case.separation_samples,
             "case_s": time.perf_counter() - t_start, "host": socket.gethostname(),
             "pid": os.getpid()}
 

@@ -133,7 +133,11 @@ def manifest_rows(rows: list, results: dict, failed: dict) -> list:
         r.update(row["condition"])
         r["coulomb_mu_used"] = res["coulomb_mu_used"] if res else float("nan")
         r["contact_loss_samples"] = int(res.get("contact_loss_samples", -1)) if res else -1
+        r["separation_samples"] = int(res.get("separation_samples", -1)) if res else -1
         r["seed"] = row["seed"]
+        gears = row["parameters"].get("gears", {})
+        r["accuracy_grade"] = str(gears.get("accuracy_grade", "ideal"))
+        r["gear_seed"] = int(gears.get("gear_seed", 0))
         r["scenario"] = row["scenario"]
         # the fault's onset: the first sample where the severity changes (a speed
         # profile's ramp is a change too, but not a fault; a growth from 0 sets 0 first)

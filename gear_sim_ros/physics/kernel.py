@@ -367,169 +367,319 @@ def _stage_shared(y: np.ndarray, dy: np.ndarray, frac: float, gfrac: float, rev:
     return fn, kc, ff, delta, loss
 
 
-def _make_advance(_stage):  # type: ignore[no-untyped-def]
-    """The integrator compiled around one right-hand side: one copy per mesh model, so
-    that the ideal gears' loop carries none of load sharing's code (inlined into one
-    loop, it made the ideal path 40 % slower)."""
+@njit(cache=True, fastmath=True)
+def advance_ideal(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: int, h: float,
+            P: np.ndarray, table: np.ndarray, taps: np.ndarray, hist: np.ndarray,
+            acc_out: np.ndarray, truth_out: np.ndarray, noise: np.ndarray,
+            dev: np.ndarray, mom: np.ndarray) -> None:
+    """Integrate ``n_samples`` output samples in place (classical RK4).
 
-    def advance(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: int, h: float,
-                P: np.ndarray, table: np.ndarray, taps: np.ndarray, hist: np.ndarray,
-                acc_out: np.ndarray, truth_out: np.ndarray, noise: np.ndarray,
-                dev: np.ndarray, mom: np.ndarray) -> None:
-        """Integrate ``n_samples`` output samples in place (classical RK4).
+    y: (20,) state, updated. clock: (C_N,) the nominal angles, filter position,
+    nominal speed and ripple phase (:data:`C_PINION`...); updated. h: substep [s].
+    P: the parameter vector; ``P[P_ALPHA]`` (the set point's angular acceleration)
+    is constant within the call, so the nominal speed is linear in time:
+    Omega(t) = Omega_0 + alpha t, and the nominal phase advances exactly by
+    Omega h + alpha h^2 / 2 per substep (the RK4 stages at their exact
+    intermediate phases). ``noise``: (n_samples + 1,) random load torque [N m] at
+    the sample times from the first sample on, linear in between (empty: none).
 
-        y: (20,) state, updated. clock: (C_N,) the nominal angles, filter position,
-        nominal speed and ripple phase (:data:`C_PINION`...); updated. h: substep [s].
-        P: the parameter vector; ``P[P_ALPHA]`` (the set point's angular acceleration)
-        is constant within the call, so the nominal speed is linear in time:
-        Omega(t) = Omega_0 + alpha t, and the nominal phase advances exactly by
-        Omega h + alpha h^2 / 2 per substep (the RK4 stages at their exact
-        intermediate phases). ``noise``: (n_samples + 1,) random load torque [N m] at
-        the sample times from the first sample on, linear in between (empty: none).
+    The load torque at each RK4 stage is the mean ``P[P_TL]`` plus the ripple
+    ``P[P_RIPPLE] sin(psi)`` (psi: its phase, ``P[P_ORDER]`` times the nominal
+    load-shaft angle, carried in the clock so any real order stays continuous)
+    plus the random part, in a local copy of P.
 
-        The load torque at each RK4 stage is the mean ``P[P_TL]`` plus the ripple
-        ``P[P_RIPPLE] sin(psi)`` (psi: its phase, ``P[P_ORDER]`` times the nominal
-        load-shaft angle, carried in the clock so any real order stays continuous)
-        plus the random part, in a local copy of P.
+    The virtual accelerometer is a DAQ: the accelerations at every substep
+    pass a linear-phase anti-alias FIR (``taps``, length L = 2 D substeps + 1)
+    and are decimated to the output rate, so ``acc_out`` lags the state by the
+    filter's group delay of D output samples. ``hist`` (2L, 6) is the
+    filter's history, written twice so a window is always contiguous.
+    ``truth_out`` (n, 9) holds the ground truth *at* each sample time, the speeds
+    as nominal speed + deviation.
 
-        The virtual accelerometer is a DAQ: the accelerations at every substep
-        pass a linear-phase anti-alias FIR (``taps``, length L = 2 D substeps + 1)
-        and are decimated to the output rate, so ``acc_out`` lags the state by the
-        filter's group delay of D output samples. ``hist`` (2L, 6) is the
-        filter's history, written twice so a window is always contiguous.
-        ``truth_out`` (n, 9) holds the ground truth *at* each sample time, the speeds
-        as nominal speed + deviation.
-
-        ``dev`` (pairs, 6) and ``mom`` (cells + 1, 4): the pair table and the friction
-        moment tables of load sharing with tooth deviations (:func:`_mesh_shared`);
-        empty (0 rows): the ideal gears' ``table``. ``clock[C_REV]`` counts the whole
-        pinion revolutions within the hunting period.
-        """
-        n_tab = table.shape[0]
-        n_taps = taps.shape[0]
-        k1 = np.empty(20)
-        k2 = np.empty(20)
-        k3 = np.empty(20)
-        k4 = np.empty(20)
-        yt = np.empty(20)
-        Pl = P.copy()
-        half = 0.5 * h
-        frac = clock[0]
-        gfrac = clock[1]
-        ptr = int(clock[2])
-        omega = clock[3]
-        psi = clock[4]
-        rev = clock[C_REV]
-        n_rev = P[P_NPAIR] / P[P_Z1] if dev.shape[0] > 0 else 1.0
-        alpha = P[P_ALPHA]
-        ratio = P[P_RATIO]
-        tl0 = P[P_TL]
-        ripple = P[P_RIPPLE]
-        # ripple phase per radian of nominal pinion rotation
-        gk = P[P_ORDER] * ratio
-        have_noise = noise.shape[0] > 0
-        vary = have_noise or ripple != 0.0
-        inv_sub = 1.0 / substeps
-        h_half_sq = 0.5 * half * half
-        h_sq = 0.5 * h * h
-        w0 = 0.0
-        dw = 0.0
-        for s in range(n_samples):
-            if have_noise:
-                w0 = noise[s]
-                dw = noise[s + 1] - w0
-            for sub in range(substeps):
-                # nominal pinion rotation [rad] to the middle and the end of the substep
-                d_half = omega * half + alpha * h_half_sq
-                d_full = omega * h + alpha * h_sq
-                if vary:
-                    Pl[P_TL] = tl0 + ripple * math.sin(psi) + w0 + dw * (sub * inv_sub)
-                fn, km, ff, delta, loss = _stage(y, k1, frac, gfrac, rev, Pl, table, n_tab,
-                                                 dev, mom)
-                ptr += 1
-                if ptr >= n_taps:
-                    ptr = 0
-                for c in range(6):
-                    a = k1[10 + _ACC_DOF[c]]
-                    hist[ptr, c] = a
-                    hist[ptr + n_taps, c] = a
-                if sub == 0:
-                    # window hist[ptr+1 .. ptr+L] runs oldest -> newest; six
-                    # independent sums keep the FMA units busy
-                    a0 = a1 = a2 = a3 = a4 = a5 = 0.0
-                    for m in range(n_taps):
-                        t = taps[m]
-                        r = ptr + 1 + m
-                        a0 += t * hist[r, 0]
-                        a1 += t * hist[r, 1]
-                        a2 += t * hist[r, 2]
-                        a3 += t * hist[r, 3]
-                        a4 += t * hist[r, 4]
-                        a5 += t * hist[r, 5]
-                    acc_out[s, 0] = a0
-                    acc_out[s, 1] = a1
-                    acc_out[s, 2] = a2
-                    acc_out[s, 3] = a3
-                    acc_out[s, 4] = a4
-                    acc_out[s, 5] = a5
-                    a = frac + y[1] / TWO_PI
-                    truth_out[s, 0] = (a - math.floor(a)) * TWO_PI
-                    a = gfrac + y[2] / TWO_PI
-                    truth_out[s, 1] = (a - math.floor(a)) * TWO_PI
-                    truth_out[s, 2] = omega + y[11]
-                    truth_out[s, 3] = omega * ratio + y[12]
-                    truth_out[s, 4] = fn
-                    truth_out[s, 5] = P[P_RB1] * y[1] - P[P_RB2] * y[2]
-                    truth_out[s, 6] = km
-                    truth_out[s, 7] = ff
-                    truth_out[s, 8] = loss
-                f_half = frac + d_half * INV_TWO_PI
-                if vary:
-                    Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_half)
-                                + w0 + dw * ((sub + 0.5) * inv_sub))
-                for k in range(20):
-                    yt[k] = y[k] + half * k1[k]
-                g_half = gfrac + d_half * INV_TWO_PI * ratio
-                _stage(yt, k2, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
-                for k in range(20):
-                    yt[k] = y[k] + half * k2[k]
-                _stage(yt, k3, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
-                if vary:
-                    Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_full)
-                                + w0 + dw * ((sub + 1) * inv_sub))
-                for k in range(20):
-                    yt[k] = y[k] + h * k3[k]
-                _stage(yt, k4, frac + d_full * INV_TWO_PI, gfrac + d_full * INV_TWO_PI * ratio,
-                       rev, Pl, table, n_tab, dev, mom)
-                for k in range(20):
-                    y[k] += h / 6.0 * (k1[k] + 2.0 * (k2[k] + k3[k]) + k4[k])
-                dfrac = d_full * INV_TWO_PI
-                frac += dfrac
-                if frac >= 1.0:
-                    frac -= 1.0
-                    rev += 1.0
-                    if rev >= n_rev:
-                        rev = 0.0
-                gfrac += dfrac * ratio
-                if gfrac >= 1.0:
-                    gfrac -= 1.0
-                psi += gk * d_full
-                if psi >= TWO_PI:
-                    psi -= TWO_PI
-                omega += alpha * h
-        clock[0] = frac
-        clock[1] = gfrac
-        clock[2] = ptr
-        clock[3] = omega
-        clock[4] = psi
-        clock[C_REV] = rev
-
-    return njit(cache=True, fastmath=True)(advance)
+    ``dev`` (pairs, 6) and ``mom`` (cells + 1, 4): the pair table and the friction
+    moment tables of load sharing with tooth deviations (:func:`_mesh_shared`);
+    empty (0 rows): the ideal gears' ``table``. ``clock[C_REV]`` counts the whole
+    pinion revolutions within the hunting period.
+    """
+    n_tab = table.shape[0]
+    n_taps = taps.shape[0]
+    k1 = np.empty(20)
+    k2 = np.empty(20)
+    k3 = np.empty(20)
+    k4 = np.empty(20)
+    yt = np.empty(20)
+    Pl = P.copy()
+    half = 0.5 * h
+    frac = clock[0]
+    gfrac = clock[1]
+    ptr = int(clock[2])
+    omega = clock[3]
+    psi = clock[4]
+    rev = clock[C_REV]
+    n_rev = P[P_NPAIR] / P[P_Z1] if dev.shape[0] > 0 else 1.0
+    alpha = P[P_ALPHA]
+    ratio = P[P_RATIO]
+    tl0 = P[P_TL]
+    ripple = P[P_RIPPLE]
+    # ripple phase per radian of nominal pinion rotation
+    gk = P[P_ORDER] * ratio
+    have_noise = noise.shape[0] > 0
+    vary = have_noise or ripple != 0.0
+    inv_sub = 1.0 / substeps
+    h_half_sq = 0.5 * half * half
+    h_sq = 0.5 * h * h
+    w0 = 0.0
+    dw = 0.0
+    for s in range(n_samples):
+        if have_noise:
+            w0 = noise[s]
+            dw = noise[s + 1] - w0
+        for sub in range(substeps):
+            # nominal pinion rotation [rad] to the middle and the end of the substep
+            d_half = omega * half + alpha * h_half_sq
+            d_full = omega * h + alpha * h_sq
+            if vary:
+                Pl[P_TL] = tl0 + ripple * math.sin(psi) + w0 + dw * (sub * inv_sub)
+            fn, km, ff, delta, loss = _stage_ideal(y, k1, frac, gfrac, rev, Pl, table, n_tab,
+                                             dev, mom)
+            ptr += 1
+            if ptr >= n_taps:
+                ptr = 0
+            for c in range(6):
+                a = k1[10 + _ACC_DOF[c]]
+                hist[ptr, c] = a
+                hist[ptr + n_taps, c] = a
+            if sub == 0:
+                # window hist[ptr+1 .. ptr+L] runs oldest -> newest; six
+                # independent sums keep the FMA units busy
+                a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+                for m in range(n_taps):
+                    t = taps[m]
+                    r = ptr + 1 + m
+                    a0 += t * hist[r, 0]
+                    a1 += t * hist[r, 1]
+                    a2 += t * hist[r, 2]
+                    a3 += t * hist[r, 3]
+                    a4 += t * hist[r, 4]
+                    a5 += t * hist[r, 5]
+                acc_out[s, 0] = a0
+                acc_out[s, 1] = a1
+                acc_out[s, 2] = a2
+                acc_out[s, 3] = a3
+                acc_out[s, 4] = a4
+                acc_out[s, 5] = a5
+                a = frac + y[1] / TWO_PI
+                truth_out[s, 0] = (a - math.floor(a)) * TWO_PI
+                a = gfrac + y[2] / TWO_PI
+                truth_out[s, 1] = (a - math.floor(a)) * TWO_PI
+                truth_out[s, 2] = omega + y[11]
+                truth_out[s, 3] = omega * ratio + y[12]
+                truth_out[s, 4] = fn
+                truth_out[s, 5] = P[P_RB1] * y[1] - P[P_RB2] * y[2]
+                truth_out[s, 6] = km
+                truth_out[s, 7] = ff
+                truth_out[s, 8] = loss
+            f_half = frac + d_half * INV_TWO_PI
+            if vary:
+                Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_half)
+                            + w0 + dw * ((sub + 0.5) * inv_sub))
+            for k in range(20):
+                yt[k] = y[k] + half * k1[k]
+            g_half = gfrac + d_half * INV_TWO_PI * ratio
+            _stage_ideal(yt, k2, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            for k in range(20):
+                yt[k] = y[k] + half * k2[k]
+            _stage_ideal(yt, k3, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            if vary:
+                Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_full)
+                            + w0 + dw * ((sub + 1) * inv_sub))
+            for k in range(20):
+                yt[k] = y[k] + h * k3[k]
+            _stage_ideal(yt, k4, frac + d_full * INV_TWO_PI, gfrac + d_full * INV_TWO_PI * ratio,
+                   rev, Pl, table, n_tab, dev, mom)
+            for k in range(20):
+                y[k] += h / 6.0 * (k1[k] + 2.0 * (k2[k] + k3[k]) + k4[k])
+            dfrac = d_full * INV_TWO_PI
+            frac += dfrac
+            if frac >= 1.0:
+                frac -= 1.0
+                rev += 1.0
+                if rev >= n_rev:
+                    rev = 0.0
+            gfrac += dfrac * ratio
+            if gfrac >= 1.0:
+                gfrac -= 1.0
+            psi += gk * d_full
+            if psi >= TWO_PI:
+                psi -= TWO_PI
+            omega += alpha * h
+    clock[0] = frac
+    clock[1] = gfrac
+    clock[2] = ptr
+    clock[3] = omega
+    clock[4] = psi
+    clock[C_REV] = rev
 
 
-#: the integrator with ideal gears' tables, and with load sharing (tooth deviations)
-advance_ideal = _make_advance(_stage_ideal)
-advance_shared = _make_advance(_stage_shared)
+@njit(cache=True, fastmath=True)
+def advance_shared(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: int, h: float,
+            P: np.ndarray, table: np.ndarray, taps: np.ndarray, hist: np.ndarray,
+            acc_out: np.ndarray, truth_out: np.ndarray, noise: np.ndarray,
+            dev: np.ndarray, mom: np.ndarray) -> None:
+    """Integrate ``n_samples`` output samples in place (classical RK4).
+
+    y: (20,) state, updated. clock: (C_N,) the nominal angles, filter position,
+    nominal speed and ripple phase (:data:`C_PINION`...); updated. h: substep [s].
+    P: the parameter vector; ``P[P_ALPHA]`` (the set point's angular acceleration)
+    is constant within the call, so the nominal speed is linear in time:
+    Omega(t) = Omega_0 + alpha t, and the nominal phase advances exactly by
+    Omega h + alpha h^2 / 2 per substep (the RK4 stages at their exact
+    intermediate phases). ``noise``: (n_samples + 1,) random load torque [N m] at
+    the sample times from the first sample on, linear in between (empty: none).
+
+    The load torque at each RK4 stage is the mean ``P[P_TL]`` plus the ripple
+    ``P[P_RIPPLE] sin(psi)`` (psi: its phase, ``P[P_ORDER]`` times the nominal
+    load-shaft angle, carried in the clock so any real order stays continuous)
+    plus the random part, in a local copy of P.
+
+    The virtual accelerometer is a DAQ: the accelerations at every substep
+    pass a linear-phase anti-alias FIR (``taps``, length L = 2 D substeps + 1)
+    and are decimated to the output rate, so ``acc_out`` lags the state by the
+    filter's group delay of D output samples. ``hist`` (2L, 6) is the
+    filter's history, written twice so a window is always contiguous.
+    ``truth_out`` (n, 9) holds the ground truth *at* each sample time, the speeds
+    as nominal speed + deviation.
+
+    ``dev`` (pairs, 6) and ``mom`` (cells + 1, 4): the pair table and the friction
+    moment tables of load sharing with tooth deviations (:func:`_mesh_shared`);
+    empty (0 rows): the ideal gears' ``table``. ``clock[C_REV]`` counts the whole
+    pinion revolutions within the hunting period.
+    """
+    n_tab = table.shape[0]
+    n_taps = taps.shape[0]
+    k1 = np.empty(20)
+    k2 = np.empty(20)
+    k3 = np.empty(20)
+    k4 = np.empty(20)
+    yt = np.empty(20)
+    Pl = P.copy()
+    half = 0.5 * h
+    frac = clock[0]
+    gfrac = clock[1]
+    ptr = int(clock[2])
+    omega = clock[3]
+    psi = clock[4]
+    rev = clock[C_REV]
+    n_rev = P[P_NPAIR] / P[P_Z1] if dev.shape[0] > 0 else 1.0
+    alpha = P[P_ALPHA]
+    ratio = P[P_RATIO]
+    tl0 = P[P_TL]
+    ripple = P[P_RIPPLE]
+    # ripple phase per radian of nominal pinion rotation
+    gk = P[P_ORDER] * ratio
+    have_noise = noise.shape[0] > 0
+    vary = have_noise or ripple != 0.0
+    inv_sub = 1.0 / substeps
+    h_half_sq = 0.5 * half * half
+    h_sq = 0.5 * h * h
+    w0 = 0.0
+    dw = 0.0
+    for s in range(n_samples):
+        if have_noise:
+            w0 = noise[s]
+            dw = noise[s + 1] - w0
+        for sub in range(substeps):
+            # nominal pinion rotation [rad] to the middle and the end of the substep
+            d_half = omega * half + alpha * h_half_sq
+            d_full = omega * h + alpha * h_sq
+            if vary:
+                Pl[P_TL] = tl0 + ripple * math.sin(psi) + w0 + dw * (sub * inv_sub)
+            fn, km, ff, delta, loss = _stage_shared(y, k1, frac, gfrac, rev, Pl, table, n_tab,
+                                             dev, mom)
+            ptr += 1
+            if ptr >= n_taps:
+                ptr = 0
+            for c in range(6):
+                a = k1[10 + _ACC_DOF[c]]
+                hist[ptr, c] = a
+                hist[ptr + n_taps, c] = a
+            if sub == 0:
+                # window hist[ptr+1 .. ptr+L] runs oldest -> newest; six
+                # independent sums keep the FMA units busy
+                a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+                for m in range(n_taps):
+                    t = taps[m]
+                    r = ptr + 1 + m
+                    a0 += t * hist[r, 0]
+                    a1 += t * hist[r, 1]
+                    a2 += t * hist[r, 2]
+                    a3 += t * hist[r, 3]
+                    a4 += t * hist[r, 4]
+                    a5 += t * hist[r, 5]
+                acc_out[s, 0] = a0
+                acc_out[s, 1] = a1
+                acc_out[s, 2] = a2
+                acc_out[s, 3] = a3
+                acc_out[s, 4] = a4
+                acc_out[s, 5] = a5
+                a = frac + y[1] / TWO_PI
+                truth_out[s, 0] = (a - math.floor(a)) * TWO_PI
+                a = gfrac + y[2] / TWO_PI
+                truth_out[s, 1] = (a - math.floor(a)) * TWO_PI
+                truth_out[s, 2] = omega + y[11]
+                truth_out[s, 3] = omega * ratio + y[12]
+                truth_out[s, 4] = fn
+                truth_out[s, 5] = P[P_RB1] * y[1] - P[P_RB2] * y[2]
+                truth_out[s, 6] = km
+                truth_out[s, 7] = ff
+                truth_out[s, 8] = loss
+            f_half = frac + d_half * INV_TWO_PI
+            if vary:
+                Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_half)
+                            + w0 + dw * ((sub + 0.5) * inv_sub))
+            for k in range(20):
+                yt[k] = y[k] + half * k1[k]
+            g_half = gfrac + d_half * INV_TWO_PI * ratio
+            _stage_shared(yt, k2, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            for k in range(20):
+                yt[k] = y[k] + half * k2[k]
+            _stage_shared(yt, k3, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            if vary:
+                Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_full)
+                            + w0 + dw * ((sub + 1) * inv_sub))
+            for k in range(20):
+                yt[k] = y[k] + h * k3[k]
+            _stage_shared(yt, k4, frac + d_full * INV_TWO_PI, gfrac + d_full * INV_TWO_PI * ratio,
+                   rev, Pl, table, n_tab, dev, mom)
+            for k in range(20):
+                y[k] += h / 6.0 * (k1[k] + 2.0 * (k2[k] + k3[k]) + k4[k])
+            dfrac = d_full * INV_TWO_PI
+            frac += dfrac
+            if frac >= 1.0:
+                frac -= 1.0
+                rev += 1.0
+                if rev >= n_rev:
+                    rev = 0.0
+            gfrac += dfrac * ratio
+            if gfrac >= 1.0:
+                gfrac -= 1.0
+            psi += gk * d_full
+            if psi >= TWO_PI:
+                psi -= TWO_PI
+            omega += alpha * h
+    clock[0] = frac
+    clock[1] = gfrac
+    clock[2] = ptr
+    clock[3] = omega
+    clock[4] = psi
+    clock[C_REV] = rev
+
+
+#: the two integrators are one body twice (test_real_gears checks that they differ only
+#: in their right-hand side): numba caches neither a closure nor a function taking
+#: another as an argument across processes (every process compiled for 20 s), and one
+#: loop holding both right-hand sides, even behind a branch, ran the ideal gears at
+#: half their speed (measured)
 
 
 def advance(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: int, h: float,

@@ -50,6 +50,7 @@ from .deviations import GearErrors, hunting_turns, pair_table, runout_parameters
 from .friction import Lubricant, mean_ehl_mu, mu_along_path, path_kinematics
 from .geometry import GearGeometry
 from .mesh import tip_loss_start
+from .model import Condition, ModelParams
 
 #: cells of the friction moment tables along the path of contact
 MOMENT_CELLS = 512
@@ -113,6 +114,20 @@ def set_parameters(P: np.ndarray, geom: GearGeometry, k0: float, errors: GearErr
     P[K.P_BROKEN] = float(broken_tooth) if severity > 0.0 else -1.0
     P[K.P_SHAPE] = BREAKAGE_SHAPES.index(breakage_shape)
     P[K.P_SEV] = tip_loss_start(geom, severity) if breakage_shape == "tip" else severity
+
+
+def install(P: np.ndarray, params: ModelParams, cond: Condition, speed: float,
+            normal_load: float) -> np.ndarray:
+    """For a condition of the simulator: the friction moments (empty for ideal gears) and
+    the load-sharing entries of ``P`` (in place)."""
+    errors = params.gear_errors
+    if errors is None:
+        return NO_MOMENTS
+    moments, _ = friction_moments(params.geometry, cond.friction_model, cond.lubricant, speed,
+                                  normal_load, cond.fixed_coulomb_mu)
+    set_parameters(P, params.geometry, params.k0, errors, int(cond.broken_tooth),
+                   cond.severity, cond.breakage_shape)
+    return moments
 
 
 def pairs(geom: GearGeometry, errors: GearErrors | None) -> np.ndarray:

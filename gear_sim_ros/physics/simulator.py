@@ -300,19 +300,10 @@ class GearboxSimulator:
         karr = table.kernel_array()
         mean_row = karr.mean(axis=0)
         P = parameter_vector(p, cond, float(np.mean(table.mesh_stiffness)))
-        errors = p.gear_errors
-        pairs = self._pair_table
-        if errors is None:
-            moments = loadshare.NO_MOMENTS
-        else:
-            moments, _ = loadshare.friction_moments(
-                p.geometry, cond.friction_model, cond.lubricant, speed,
-                nominal_normal_load(p, cond), cond.fixed_coulomb_mu)
-            loadshare.set_parameters(P, p.geometry, p.k0, errors, int(cond.broken_tooth),
-                                     cond.severity, cond.breakage_shape)
+        moments = loadshare.install(P, p, cond, speed, nominal_normal_load(p, cond))
         self.condition, self.table = cond, table
         self._karr, self._mean_row, self._P = karr, mean_row, P
-        self._pairs, self._moments = pairs, moments
+        self._pairs, self._moments = self._pair_table, moments
         self._table_speed = speed
 
     def _check_noise(self, cond: Condition) -> None:

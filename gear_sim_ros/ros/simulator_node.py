@@ -415,6 +415,9 @@ class SimulatorNode(Node):
              "sim_time_s": self.sim.time, "sample_rate_hz": self.fs,
              "block_size": self.block_size, "process_cpu_fraction": self._cpu,
              "contact_loss_samples": self.sim.contact_loss_samples,
+             "separation_samples": self.sim.separation_samples,
+             "accuracy_grade": self.sim.params.accuracy_grade,
+             "gear_seed": self.sim.params.gear_seed,
              "integrator": self.sim.path, "integrator_reason": self.sim.path_reason})
         c = self.sim.condition.describe()
         setpoint = self.sim.nominal_speed / RPM
