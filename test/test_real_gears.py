@@ -411,3 +411,42 @@ def test_the_two_integrators_are_one_body():
     shared = inspect.getsource(K.advance_shared.py_func)
     assert shared.replace("advance_shared", "advance_ideal").replace(
         "_stage_shared", "_stage_ideal") == ideal
+
+
+def test_zero_deviations_through_load_sharing_are_the_ideal_gears(cfg):
+    """All-zero deviations take the load-sharing path; they give the ideal gears' mesh
+    lines within the Hertzian band averaging that only the ideal tables apply (its
+    sinc: -0.05 % on the first mesh harmonic, -0.5 % on the third; 1 % allowed)."""
+    from gear_sim_ros.analysis.spectrum import line_amplitudes
+    zero = GearErrors(ToothDeviations.ideal(58), ToothDeviations.ideal(47))
+    cond = Condition(friction_model="none")
+    out = []
+    for p in (cfg.params, cfg.params.with_(deviations=zero)):
+        sim = GearboxSimulator(p, cond, fast_path=False)
+        sim.advance(int(0.3 * FS))
+        b = sim.advance(4 * 2048)
+        fm = 58 * 25.0
+        out.append(line_amplitudes(b.column("pinion_y")[None, :], FS,
+                                   np.array([fm, 2 * fm, 3 * fm]))[0])
+        assert b.column("contact_loss").max() == 0.0
+    np.testing.assert_allclose(out[1], out[0], rtol=0.01)
+
+
+def test_pitch_deviations_give_the_healthy_mesh_lines_shaft_rate_sidebands(cfg):
+    """Ideal gears: the sidebands of the mesh line at the pinion's and the gear's shaft
+    rates are round-off (< 1e-8 of the line); a grade-6 pair's are a sizeable fraction
+    of it (> 1e-2), from its tooth-to-tooth deviations and runout."""
+    from gear_sim_ros.analysis.spectrum import line_amplitudes
+    fp = 25.0
+    fg, fm = fp * 58 / 47, 58 * fp
+    f = np.array([fm, fm - fp, fm + fp, fm - fg, fm + fg])
+    ratios = {}
+    for grade in ("ideal", "6"):
+        sim = GearboxSimulator(cfg.params.with_(accuracy_grade=grade), Condition(),
+                               fast_path=False)
+        sim.advance(int(0.3 * FS))
+        b = sim.advance(47 * 2048)                 # one hunting period
+        a = line_amplitudes(b.column("pinion_y")[None, :], FS, f)[0]
+        ratios[grade] = a[1:] / a[0]
+    assert ratios["ideal"].max() < 1e-8
+    assert ratios["6"].max() > 1e-2

@@ -87,9 +87,13 @@ def test_parameter_change_takes_effect_within_one_block(graph):
     assert c["coulomb_mu"][0] > 0
     # applied from the very next block: the first sample after the change was accepted
     assert int(c["sample_index"][0]) == accepted_at[0]
-    # and a block starts exactly there (the change fell on a block boundary)
-    assert graph.spin_until(lambda: any(stamp_to_ns(m.header.stamp) ==
+    # and a block starts exactly there (the change fell on a block boundary): every block
+    # starts a whole number of blocks from it (read from the blocks received, since this
+    # probe does not acknowledge and may lose some of a catch-up burst on a busy machine)
+    assert graph.spin_until(lambda: any(stamp_to_ns(m.header.stamp) >=
                                         round(accepted_at[0] * 1e9 / FS) for m in vib))
+    starts = {round(stamp_to_ns(m.header.stamp) * FS / 1e9) for m in vib}
+    assert all((k - accepted_at[0]) % sim.block_size == 0 for k in starts)
 
 
 def test_invalid_change_is_rejected_and_nothing_changes(graph):
