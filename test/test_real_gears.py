@@ -118,16 +118,15 @@ def _material(slope, form, xi):
     return slope * xi / 2 + form * (xi * xi - 1 / 3)
 
 
-def ref_mesh(geom, errors, u, theta_p, theta_g, delta, k0, mu=0.0, n=20000):
-    """(F, contact length, friction force on the pinion along +x) by slicing every line
-    into n points across the face."""
+def _ref_lines(geom, errors, u, theta_p, theta_g, n):
+    """Every contact line touching the path at mesh count u, sliced into n points across
+    the face: (x, inside, gap [m] from the deviations' definitions, dl) per line."""
     z1, z2 = geom.teeth_pinion, geom.teeth_gear
     pbt, lp, b = geom.base_pitch, geom.path_length, geom.face_width
     bb, at = geom.base_helix_angle, geom.transverse_pressure_angle
     w = (np.arange(n) + 0.5) * b / n
     dl = b / n / math.cos(bb)
     p, g = errors.pinion, errors.gear
-    F = length = ff = 0.0
     for m in range(int(math.floor(u)) - 6, int(math.floor(u)) + 1):
         X = (u - m) * pbt
         x = X - w * math.tan(bb)
@@ -142,7 +141,14 @@ def ref_mesh(geom, errors, u, theta_p, theta_g, delta, k0, mu=0.0, n=20000):
                + _material(g.helix_slope[j], g.helix_form[j], 2 * w / b - 1)
                + p.eccentricity * math.sin(theta_p + p.eccentricity_phase)
                + g.eccentricity * math.sin(theta_g + g.eccentricity_phase))
-        gap = -math.cos(bb) * mat
+        yield x, inside, -math.cos(bb) * mat, dl
+
+
+def ref_mesh(geom, errors, u, theta_p, theta_g, delta, k0, mu=0.0, n=20000):
+    """(F, contact length, friction force on the pinion along +x) by slicing every line
+    into n points across the face."""
+    F = length = ff = 0.0
+    for x, inside, gap, dl in _ref_lines(geom, errors, u, theta_p, theta_g, n):
         load = np.where(inside, k0 * np.maximum(delta - gap, 0.0), 0.0)
         F += load.sum() * dl
         length += np.count_nonzero(inside & (delta > gap)) * dl
@@ -281,31 +287,12 @@ def test_an_eccentricity_is_the_quasi_static_transmission_error_at_its_shaft_rat
 def _friction_power(geom, errors, u, theta_p, theta_g, delta, k0, mu, speed, n=20000):
     """Friction loss [W]: mu times each point's load times its sliding speed
     |w1 rho1 - w2 rho2|, summed over the lines by slices (as ref_mesh)."""
-    z1, z2 = geom.teeth_pinion, geom.teeth_gear
-    pbt, lp, b = geom.base_pitch, geom.path_length, geom.face_width
-    bb, at = geom.base_helix_angle, geom.transverse_pressure_angle
-    w = (np.arange(n) + 0.5) * b / n
-    dl = b / n / math.cos(bb)
-    p, g = errors.pinion, errors.gear
     total = 0.0
-    for m in range(int(math.floor(u)) - 6, int(math.floor(u)) + 1):
-        X = (u - m) * pbt
-        x = X - w * math.tan(bb)
-        inside = (x >= 0) & (x <= lp)
-        if not inside.any():
-            continue
-        i, j = m % z1, m % z2
-        mat = ((p.cumulative_pitch[i] - g.cumulative_pitch[j]) * math.cos(at)
-               + _material(p.profile_slope[i], p.profile_form[i], 2 * x / lp - 1)
-               + _material(g.profile_slope[j], g.profile_form[j], 1 - 2 * x / lp)
-               + _material(p.helix_slope[i], p.helix_form[i], 2 * w / b - 1)
-               + _material(g.helix_slope[j], g.helix_form[j], 2 * w / b - 1)
-               + p.eccentricity * math.sin(theta_p + p.eccentricity_phase)
-               + g.eccentricity * math.sin(theta_g + g.eccentricity_phase))
-        load = np.where(inside, k0 * np.maximum(delta + math.cos(bb) * mat, 0.0), 0.0)
+    for x, inside, gap, dl in _ref_lines(geom, errors, u, theta_p, theta_g, n):
+        load = np.where(inside, k0 * np.maximum(delta - gap, 0.0), 0.0)
         rho1 = geom.rho1_start + x
         rho2 = geom.line_of_action_length - rho1
-        vs = speed * (rho1 - z1 / z2 * rho2)
+        vs = speed * (rho1 - geom.teeth_pinion / geom.teeth_gear * rho2)
         total += (mu * load * np.abs(vs)).sum() * dl
     return total
 
