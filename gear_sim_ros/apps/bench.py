@@ -189,6 +189,9 @@ def real_gears_table(cfg: SimConfig, grade: str = "6", case_s: float = 20.0,
     print(f"    RK4, ideal gears                 : {ideal:8.2f} x real time")
     print(f"    RK4, load sharing with deviations: {dev:8.2f} x real time, ratio "
           f"{dev / ideal:.2f} (target >= 0.5 -> {'met' if dev / ideal >= 0.5 else 'NOT met'})")
+    if dev / ideal < 0.5:
+        print("      (the exact per-line evaluation's floor is below the target: "
+              "python docs/mesh_cost_floor.py)")
     n, chunk = int(round(case_s * fs)), int(fs)
     out = {}
     for fast in (False, True):
