@@ -74,3 +74,46 @@ gear_simulator:
       sample_rate_hz: 51200.0        # SpectraQuest-type DAQ rate; 3rd mesh harmonic and sidebands near 4.35 kHz
       substeps: 4                    # RK4 steps per sample: amplitudes change < 1 % from 4 to 8 (gear-sim bench)
       table_per_mesh: 256            # mesh-table points per mesh period
+
+    # --- the sensor chain (docs: the model, the sensor chain) ------------------------------
+    # The bodies' accelerations (pinion_x .. gear_z) stay on gearbox/vibration; with the
+    # chain enabled, the housing channels and the tacho follow them: the bearing forces
+    # through a modal housing, IEPE accelerometers and the DAQ, as a test rig records.
+    sensors:
+      enabled: true                  # the demo streams and records housing and tacho channels (about 4 % of a core at 1 x)
+      seed: 0                        # which set of sensors (sensitivity errors, noise floor, tacho jitter)
+      housing:                       # a plausible casing, assumed (docs: sources); give your own from a measured FRF or a finite-element modal analysis
+        channels: [housing_input_y, housing_output_y, housing_output_z]   # on the input and output bearing housings (radial) and the output end cover (axial)
+        mode_frequencies_hz: [1700.0, 2400.0, 3100.0, 3600.0]             # within 1.2-3.6 kHz, where published casing analyses put their first modes
+        mode_damping: [0.02, 0.03, 0.03, 0.02]                            # 2-3 %: a bolted steel or cast structure (assumed)
+        mode_shapes_bearings: [0.10, 0.45, 0.05, 0.08, 0.30, 0.04,        # 1/sqrt(kg), six per mode: pinion x, y, z, gear x, y, z
+                               0.30, 0.15, 0.10, 0.35, 0.20, 0.10,
+                               0.05, 0.10, 0.40, 0.05, 0.10, 0.45,
+                               0.25, 0.30, 0.20, 0.25, 0.35, 0.20]
+        mode_shapes_sensors: [0.50, 0.30, 0.05,                           # 1/sqrt(kg), one per channel per mode
+                              0.20, 0.45, 0.10,
+                              0.10, 0.15, 0.55,
+                              0.35, 0.40, 0.25]
+      accelerometer:                 # a general-purpose industrial IEPE sensor
+        sensitivity_mv_per_g: 100.0  # PCB 603C01, Wilcoxon 786A
+        sensitivity_tolerance: 0.05  # +-5 % (786A; 603C01 +-10 %)
+        resonance_hz: 25000.0        # mounted resonance (603C01)
+        resonance_q: 30.0            # assumed: datasheets give no Q
+        highpass_hz: 0.5             # the -3 dB corner (603C01, 786A)
+        noise_ug_per_rthz: 10.0      # the low end of typical datasheets' 10-50
+      daq:
+        range_v: 5.0                 # +-5 V (NI-9234)
+        bits: 24
+      tacho:
+        shaft: pinion
+        pulses_per_rev: 10           # PHM 2009's gearbox rig
+        duty: 0.5
+        jitter_us: 1.0               # assumed
+        level_v: 3.3
+      background:
+        density_ug_per_rthz: 0.0     # off unless asked for (coloured broadband background at 1 kHz)
+        exponent: 1.0                # when asked for: pink
+        corner_hz: 10.0
+      tones:
+        pole_pairs: 2                # a 4-pole induction motor
+        amplitudes_ms2: [0.0]        # m/s^2 per harmonic 1, 2, ... of the electrical frequency; all zero: none (off unless asked for)

@@ -311,8 +311,73 @@ GEARS = (
 #: the gear pair's values a parameters file may give, replacing the draw's (the runout,
 #: the per-tooth deviations): absent ones are drawn by accuracy_grade and gear_seed
 GEARS_GIVEN = tuple(s for s in GEARS if s.short not in ("accuracy_grade", "gear_seed"))
+#: the sensor chain (gear_sim_ros.physics.sensors; docs: the sensor chain). Nested in the
+#: parameters file (sensors: {housing: {...}, accelerometer: {...}, ...}), dotted names
+#: in ROS. The shipped file gives every value; ranges that depend on the substep rate
+#: (modes and the mounted resonance below 0.45 of it) are the chain's own check.
+TACHO_SHAFTS = ("pinion", "gear")
+SENSORS = (
+    ParamSpec("sensors.enabled", bool, "the sensor chain: housing channels (a modal housing "
+              "driven by the bearing forces, IEPE accelerometers, the DAQ) and a tacho "
+              "channel, on gearbox/vibration after the bodies' columns", read_only=True),
+    ParamSpec("sensors.seed", int, "which set of sensors: the seed of their sensitivity "
+              "errors, noise floor and tacho jitter", 0, 2 ** 31 - 1, read_only=True),
+    ParamSpec("sensors.housing.channels", list, "names of the housing channels, "
+              "housing_<position>_<axis> (letters, digits, _)", read_only=True),
+    ParamSpec("sensors.housing.mode_frequencies_hz", list, "natural frequency of each housing "
+              "mode, Hz (up to 0.45 of the substep rate)", 1.0, None, read_only=True,
+              unit="Hz"),
+    ParamSpec("sensors.housing.mode_damping", list, "damping ratio of each housing mode",
+              1e-4, 0.5, read_only=True),
+    ParamSpec("sensors.housing.mode_shapes_bearings", list, "mass-normalised shape of each "
+              "mode at the six bearing directions (pinion x, y, z, gear x, y, z), mode after "
+              "mode, 1/sqrt(kg)", -100.0, 100.0, read_only=True, unit="1/sqrt(kg)"),
+    ParamSpec("sensors.housing.mode_shapes_sensors", list, "mass-normalised shape of each "
+              "mode at each housing channel, mode after mode, 1/sqrt(kg)", -100.0, 100.0,
+              read_only=True, unit="1/sqrt(kg)"),
+    ParamSpec("sensors.accelerometer.sensitivity_mv_per_g", float, "nominal sensitivity, "
+              "mV/g", 0.1, 10000.0, read_only=True, unit="mV/g"),
+    ParamSpec("sensors.accelerometer.sensitivity_tolerance", float, "each sensor's actual "
+              "sensitivity lies within +- this fraction of the nominal (seeded)", 0.0, 0.5,
+              read_only=True),
+    ParamSpec("sensors.accelerometer.resonance_hz", float, "mounted resonance, Hz (up to "
+              "0.45 of the substep rate)", 100.0, None, read_only=True, unit="Hz"),
+    ParamSpec("sensors.accelerometer.resonance_q", float, "quality factor of the mounted "
+              "resonance", 0.5, 1000.0, read_only=True),
+    ParamSpec("sensors.accelerometer.highpass_hz", float, "high-pass corner (-3 dB), Hz",
+              0.01, 100.0, read_only=True, unit="Hz"),
+    ParamSpec("sensors.accelerometer.noise_ug_per_rthz", float, "noise floor, ug/sqrt(Hz)",
+              0.0, 1e5, read_only=True, unit="ug/sqrt(Hz)"),
+    ParamSpec("sensors.daq.range_v", float, "ADC input range +-, V (beyond it: clipped and "
+              "counted)", 0.01, 100.0, read_only=True, unit="V"),
+    ParamSpec("sensors.daq.bits", int, "ADC resolution, bits", 4, 32, read_only=True),
+    ParamSpec("sensors.tacho.shaft", str, "the tacho's shaft: pinion | gear",
+              choices=TACHO_SHAFTS, read_only=True),
+    ParamSpec("sensors.tacho.pulses_per_rev", int, "tacho pulses per revolution", 1, 1000,
+              read_only=True),
+    ParamSpec("sensors.tacho.duty", float, "fraction of each pulse period high", 0.05, 0.95,
+              read_only=True),
+    ParamSpec("sensors.tacho.jitter_us", float, "edge-timing jitter, standard deviation, us",
+              0.0, 100.0, read_only=True, unit="us"),
+    ParamSpec("sensors.tacho.level_v", float, "pulse level, V (within the DAQ's range / 1.2)",
+              0.1, 100.0, read_only=True, unit="V"),
+    ParamSpec("sensors.background.density_ug_per_rthz", float, "coloured broadband "
+              "background at the housing channels: its density at 1 kHz, ug/sqrt(Hz) (0: "
+              "none)", 0.0, 1e6, read_only=True, unit="ug/sqrt(Hz)"),
+    ParamSpec("sensors.background.exponent", float, "the background's PSD slope, "
+              "PSD ~ f^-exponent (0 white, 1 pink, 2 brown)", 0.0, 2.0, read_only=True),
+    ParamSpec("sensors.background.corner_hz", float, "the background is flat below this, Hz",
+              0.1, 500.0, read_only=True, unit="Hz"),
+    ParamSpec("sensors.tones.pole_pairs", int, "the motor's pole pairs (electrical frequency "
+              "= pole pairs x the pinion's rate)", 1, 32, read_only=True),
+    ParamSpec("sensors.tones.amplitudes_ms2", list, "amplitude of each harmonic 1, 2, ... of "
+              "the electrical frequency at the housing channels, m/s^2 (empty: none)",
+              0.0, 1e4, read_only=True, unit="m/s^2"),
+)
+SENSORS_BY_NAME = {s.name: s for s in SENSORS}
 #: group -> its specs (the sections of the parameters file)
-GROUPS = {"geometry": GEOMETRY, "model": MODEL, "sampling": SAMPLING, "gears": GEARS}
+GROUPS = {"geometry": GEOMETRY, "model": MODEL, "sampling": SAMPLING, "gears": GEARS,
+          "sensors": SENSORS}
 
 
 def group_keys(group: str) -> tuple[str, ...]:
@@ -327,7 +392,8 @@ def spec_by_field(specs: Iterable[ParamSpec], field: str) -> ParamSpec:
 
 
 def fixed_specs() -> list[ParamSpec]:
-    """Read-only model parameters (``geometry.*``, ``model.*``, ``sampling.*``)."""
+    """Read-only model parameters (``geometry.*``, ``model.*``, ``sampling.*``,
+    ``gears.*``, ``sensors.*``)."""
     return [s for group in GROUPS.values() for s in group]
 
 
@@ -359,11 +425,29 @@ STREAM = (
 )
 
 
+def nested_get(values: dict, dotted: str, default: Any = None) -> Any:
+    """``values["a"]["b"]["c"]`` for ``"a.b.c"`` (a parameters file's nesting), or
+    ``default`` where a level is missing."""
+    v: Any = values
+    for part in dotted.split("."):
+        if not isinstance(v, dict) or part not in v:
+            return default
+        v = v[part]
+    return v
+
+
+def nested_set(values: dict, dotted: str, value: Any) -> None:
+    """Set ``values["a"]["b"]["c"]`` for ``"a.b.c"``, making the levels."""
+    *groups, key = dotted.split(".")
+    for g in groups:
+        values = values.setdefault(g, {})
+    values[key] = value
+
+
 def default_of(spec: ParamSpec, values: dict) -> Any:
     """A parameter's default: the parameters file's value if it gives one, else the
     spec's own; numbers typed as the spec says (a file's 1 for a float is 1.0)."""
-    group, _, key = spec.name.rpartition(".")
-    v = (values.get(group, {}) if group else values).get(key, spec.default)
+    v = nested_get(values, spec.name, spec.default)
     if spec.type is float and v is not None:
         return float(v)
     if spec.type is int and v is not None:
@@ -380,7 +464,8 @@ DIAGNOSTICS = (
     ParamSpec("window", str, "FFT window function", choices=WINDOWS, default="hann"),
     ParamSpec("n_harmonics", int, "mesh harmonics analysed", 1, 10, default=3),
     ParamSpec("n_sidebands", int, "sidebands per side reported", 1, 6, default=3),
-    ParamSpec("channels", list, "vibration columns analysed", read_only=True,
+    ParamSpec("channels", list, "vibration columns analysed: the bodies' pinion_x .. gear_z, "
+              "or the sensor chain's housing_* channels", read_only=True,
               default=["pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z"]),
     ParamSpec("threshold_names", list, "indicators with alarm levels",
               default=["fm4", "ser_1"]),

@@ -26,8 +26,10 @@ from types import MappingProxyType
 #: 5 had no ``coulomb_mu_mode`` (its coulomb model took the mean EHL mu, code 0, unless
 #: a constant was set: its ``coulomb_mu`` column holds the mu in use either way), 6 had
 #: ideal gears only (no ``accuracy_grade``, ``gear_seed`` on the condition, no
-#: ``contact_loss`` in the ground truth, no ``gearbox/gear_errors``: read as ideal)
-FORMAT_VERSION = 7
+#: ``contact_loss`` in the ground truth, no ``gearbox/gear_errors``: read as ideal), 7 had
+#: no sensor chain (no ``housing_*`` or ``tacho`` columns after the bodies' on
+#: ``gearbox/vibration``, none in ``gearbox/units``)
+FORMAT_VERSION = 8
 
 #: how many blocks a producer may run ahead of the slowest acknowledging consumer
 FLOW_WINDOW = 32
@@ -114,8 +116,24 @@ def _units(**units: str) -> Mapping[str, str]:
 
 VIBRATION = Topic(
     "gearbox/vibration", POINTCLOUD2, STREAM, "simulator",
-    "blocks of samples (the accelerations, float32, and the shaft angles)",
+    "blocks of samples (the bodies' accelerations, float32, and the shaft angles; with "
+    "the sensor chain, its housing channels and the tacho after them)",
     _units(**{c: "m/s^2" for c in ACC_COLUMNS}, pinion_angle="rad", gear_angle="rad"))
+#: the sensor chain's columns on gearbox/vibration, after VIBRATION's (names of the
+#: housing channels are the parameters file's, housing_<position>_<axis>)
+HOUSING_UNIT = ("m/s^2 (the housing's, through its accelerometer and the DAQ, read with "
+                "the nominal sensitivity)")
+TACHO_COLUMN = "tacho"
+TACHO_UNIT = "V (the tacho's pulses through the DAQ)"
+
+
+def vibration_units(sensor_columns: tuple[str, ...] = ()) -> dict[str, str]:
+    """The units of gearbox/vibration's columns with the sensor chain's ``sensor_columns``
+    (housing channels, then ``tacho``) after the bodies' and the angles."""
+    out = dict(VIBRATION.units)
+    for c in sensor_columns:
+        out[c] = TACHO_UNIT if c == TACHO_COLUMN else HOUSING_UNIT
+    return out
 GROUND_TRUTH = Topic(
     "gearbox/ground_truth", POINTCLOUD2, STREAM, "simulator",
     "the model's own quantities, with the vibration's stamps",
@@ -195,18 +213,20 @@ PIPELINE_TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, GEAR_ERRORS, STREAM
 RECORDED_TOPICS = PIPELINE_TOPICS + (PARAMETER_EVENTS,)
 
 
-def units_document(version: str) -> dict:
+def units_document(version: str, sensor_columns: tuple[str, ...] = ()) -> dict:
     """What ``gearbox/units`` carries: the format version, the package version, and the
-    unit of every column of every table topic."""
-    return {"format_version": FORMAT_VERSION, "gear_sim_ros": version,
-            "units": {t.name: dict(t.units) for t in TOPICS if t.units}}
+    unit of every column of every table topic (the vibration's with the sensor chain's
+    ``sensor_columns``, when it runs)."""
+    units = {t.name: dict(t.units) for t in TOPICS if t.units}
+    units[VIBRATION.name] = vibration_units(sensor_columns)
+    return {"format_version": FORMAT_VERSION, "gear_sim_ros": version, "units": units}
 
 
-def units_json(version: str) -> str:
+def units_json(version: str, sensor_columns: tuple[str, ...] = ()) -> str:
     """The ``gearbox/units`` message's text: :func:`units_document` as JSON (sorted keys,
     so that the same version gives the same bytes)."""
     import json
-    return json.dumps(units_document(version), sort_keys=True)
+    return json.dumps(units_document(version, sensor_columns), sort_keys=True)
 
 
 def find(available: object, topic: Topic) -> str | None:

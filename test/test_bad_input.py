@@ -31,6 +31,7 @@ from gear_sim_ros.parameters import (
     DIAGNOSTICS,
     GEARS,
     RECORDER,
+    SENSORS,
     STREAM,
     ParamSpec,
     condition_specs,
@@ -41,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.system
 
 # --- node parameters, from the tables ------------------------------------------------------
-NODE_TABLES = {"simulator": tuple(condition_specs(58)) + STREAM + GEARS,
+NODE_TABLES = {"simulator": tuple(condition_specs(58)) + STREAM + GEARS + SENSORS,
                "diagnostics": DIAGNOSTICS,
                "recorder": RECORDER, "detector": DETECTOR}
 #: parameters that name files, tried with the file kinds below instead

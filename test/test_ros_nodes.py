@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 from ros_graph import Graph  # noqa: E402
@@ -341,3 +341,90 @@ def test_block_header_read_from_the_raw_bytes(frame_id):
     from gear_sim_ros.ros.messages import cdr_stamp_and_width, table_msg
     msg = table_msg({"pinion_y": np.zeros(37, np.float32)}, 1_234_567_890_123, frame_id)
     assert cdr_stamp_and_width(serialize_message(msg)) == (1_234_567_890_123, 37)
+
+
+def test_the_sensor_chain_streams_as_the_plain_simulator_computes_it(graph):
+    """The shipped parameters run the sensor chain: its housing channels and the tacho
+    follow the bodies' columns on gearbox/vibration, named with their units on
+    gearbox/units, and each sample is the plain simulator's (the node is a shell: the
+    same parameters, the same settle, the same samples, as float32)."""
+    import json
+
+    from std_msgs.msg import String
+
+    from gear_sim_ros.config import load_config
+    from gear_sim_ros.physics.simulator import GearboxSimulator
+    from gear_sim_ros.ros.qos import LATCHED_QOS
+    from gear_sim_ros.topics import FORMAT_VERSION, HOUSING_UNIT, TACHO_UNIT
+    sim_node(graph, real_time_factor=4.0, block_size=2048)
+    probe = graph.probe()
+    vib, units = [], []
+    collect(probe, "gearbox/vibration", STREAM_QOS, vib)
+    probe.create_subscription(String, "gearbox/units", units.append, LATCHED_QOS)
+    assert graph.spin_until(lambda: len(vib) >= 12 and units)
+    cfg = load_config(None)
+    housing = cfg.sensors.housing.channels
+    doc = json.loads(units[0].data)
+    assert doc["format_version"] == FORMAT_VERSION
+    vib_units = doc["units"]["gearbox/vibration"]
+    assert set(vib_units) == {"pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y",
+                              "gear_z", "pinion_angle", "gear_angle", *housing, "tacho"}
+    assert all(vib_units[c] == HOUSING_UNIT for c in housing)
+    assert vib_units["tacho"] == TACHO_UNIT
+    got = [read_columns(m) for m in vib[:12]]
+    assert [f.name for f in vib[0].fields][-4:] == [*housing, "tacho"]
+    plain = GearboxSimulator(cfg.params, cfg.condition, seed=cfg.seed, sensors=cfg.sensors)
+    # the probe may have matched after the first blocks: start where its first one does
+    # (stamps count samples from the start, the node's settle_s included)
+    first = round(stamp_to_ns(vib[0].header.stamp) * FS / 1e9)
+    assert first >= int(round(0.5 * FS))                  # the node's settle_s
+    plain.advance(first)
+    for m, cols in zip(vib[:12], got, strict=True):
+        start = round(stamp_to_ns(m.header.stamp) * FS / 1e9)
+        if start > plain.sample_index:                    # a block the probe missed
+            plain.advance(start - plain.sample_index)
+        b = plain.advance(2048)
+        for c in (*housing, "tacho", "pinion_y"):
+            np.testing.assert_array_equal(cols[c], b.column(c).astype(np.float32), err_msg=c)
+    # a healthy housing channel carries the gear's vibration, not silence, and the
+    # tacho pulses between 0 and its level
+    assert 0.01 < float(np.std(got[-1][housing[1]])) < 10.0
+    t = np.concatenate([g["tacho"] for g in got])
+    level = cfg.sensors.tacho.level_v
+    assert np.mean(t > 0.5 * level) == pytest.approx(cfg.sensors.tacho.duty, abs=0.02)
+    assert t.max() < 1.1 * level and t.min() > -0.1 * level
+
+
+def _sensors_status(diags):
+    for arr in diags:
+        for st in arr.status:
+            if st.name.endswith(": sensors"):
+                return st
+    return None
+
+
+@pytest.mark.parametrize("clip", [False, True])
+def test_clipping_is_counted_and_flagged_in_diagnostics(graph, clip):
+    """A sensitivity of 10 V/g makes the DAQ's +-0.2 V range clip the housing channels
+    (1 m/s^2 is about 1 V): /diagnostics says WARN with the count; the shipped chain does
+    not clip at the default operating point and says OK with 0."""
+    params = {"real_time_factor": 0.0, "block_size": 2048}
+    if clip:
+        params.update({"sensors.accelerometer.sensitivity_mv_per_g": 10000.0,
+                       "sensors.daq.range_v": 0.2, "sensors.tacho.level_v": 0.15})
+    sim = sim_node(graph, **params)
+    probe = graph.probe()
+    diags = []
+    probe.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
+    assert graph.spin_until(lambda: sim.blocks >= 30 and _sensors_status(diags) is not None,
+                            timeout=60.0)
+    st = _sensors_status(diags)
+    values = {kv.key: kv.value for kv in st.values}
+    clipped = int(values["clipped_samples"])
+    if clip:
+        assert st.level == DiagnosticStatus.WARN and "clipped" in st.message, st.message
+        assert 0 < clipped <= sim.blocks * 2048
+        assert clipped == sim.sim.sensor_chain.clipped_samples or \
+            clipped < sim.sim.sensor_chain.clipped_samples          # counted as it grows
+    else:
+        assert st.level == DiagnosticStatus.OK and clipped == 0, st.message

@@ -234,10 +234,11 @@ def SimBlock_concat(blocks):
     (lambda: SensorChainParams(daq=Daq(bits=40)), "sensors.daq.bits"),
     (lambda: SensorChainParams(tacho=Tacho(shaft="motor")), "sensors.tacho.shaft"),
     (lambda: SensorChainParams(housing=Housing(("housing_a",), (
-        HousingMode(1000.0, 0.02, (0.1,) * 5, (0.1,)),))), "sensors.housing.modes[0].at_bearings"),
+        HousingMode(1000.0, 0.02, (0.1,) * 5, (0.1,)),))),
+     "sensors.housing.mode_shapes_bearings (mode 0)"),
     (lambda: SensorChainParams(housing=Housing(("housing_a",), (
         HousingMode(200000.0, 0.02, (0.1,) * 6, (0.1,)),))),
-     "sensors.housing.modes[0].frequency_hz"),
+     "sensors.housing.mode_frequencies_hz[0]"),
 ])
 def test_bad_chain_parameters_name_themselves(make, name):
     with pytest.raises(ParameterError) as e:
@@ -366,3 +367,85 @@ def test_electrical_tones_follow_the_motor(cfg):
     rest = d - sum(np.real(_tone_phasor(d, f, FS) * np.exp(2j * np.pi * f * t))
                    for f in (50.0, 100.0))
     assert np.sqrt(np.mean(rest ** 2)) < 0.01
+
+
+# --- the parameters file's sensors section ---------------------------------------------------
+def _user_file(tmp_path, body):
+    f = tmp_path / "p.yaml"
+    f.write_text("gear_simulator:\n  ros__parameters:\n    sensors:\n" + body)
+    return f
+
+
+def test_the_shipped_file_gives_the_documented_chain():
+    """The shipped parameters file and the chain's own defaults (the docs' table) are one
+    set of values: a change to either without the other fails here."""
+    from gear_sim_ros.config import load_config
+    cfg = load_config(None)
+    assert cfg.sensors == SensorChainParams()
+
+
+def test_a_users_housing_replaces_the_shipped_one(tmp_path):
+    """Two modes at two channels, given as the flat lists of the parameters file: the
+    chain's housing response is the modal sum of exactly those values (written here)."""
+    from gear_sim_ros.config import load_config
+    f = _user_file(tmp_path, (
+        "      housing:\n"
+        "        channels: [housing_a_y, housing_b_z]\n"
+        "        mode_frequencies_hz: [900.0, 2000.0]\n"
+        "        mode_damping: [0.05, 0.01]\n"
+        "        mode_shapes_bearings: [0, 1, 0, 0, 0, 0,  0, 0, 0, 0, 0, 2]\n"
+        "        mode_shapes_sensors: [0.5, 0.0,  0.0, 0.25]\n"
+        "      tacho: {shaft: gear, pulses_per_rev: 1}\n"))
+    cfg = load_config(f)
+    chain = SensorChain(cfg.sensors, FS, SS, TAPS)
+    assert chain.columns == ("housing_a_y", "housing_b_z", "tacho")
+    assert cfg.sensors.tacho.shaft == "gear" and cfg.sensors.tacho.pulses_per_rev == 1
+    assert cfg.sensors.accelerometer == Accelerometer()        # the rest: shipped
+    f_hz = np.array([900.0, 2000.0])
+    w = 2 * np.pi * f_hz
+    h = cfg.sensors.housing.accelerance(f_hz)
+    # channel a sees only mode 1 (driven by the pinion's y), channel b only mode 2
+    # (driven by the gear's z)
+    w1, w2 = 2 * np.pi * 900.0, 2 * np.pi * 2000.0
+    want_a = 0.5 * 1.0 * (-w * w) / (w1 * w1 - w * w + 2j * 0.05 * w1 * w)
+    want_b = 0.25 * 2.0 * (-w * w) / (w2 * w2 - w * w + 2j * 0.01 * w2 * w)
+    np.testing.assert_allclose(h[:, 0, 1], want_a, rtol=1e-12)
+    np.testing.assert_allclose(h[:, 1, 5], want_b, rtol=1e-12)
+    assert np.all(h[:, 0, [0, 2, 3, 4, 5]] == 0) and np.all(h[:, 1, :5] == 0)
+
+
+def test_the_section_reads_back_what_it_gives():
+    from gear_sim_ros.config.sensors import section_of, sensor_chain
+    p = SensorChainParams(tones=ElectricalTones(3, (0.1, 0.0, 0.2)),
+                          background=Background(5.0, 2.0, 20.0), seed=7)
+    assert sensor_chain(section_of(p, True), FSUB) == (True, p)
+    # all-zero harmonics are no tones (a ROS parameters file cannot type an empty list)
+    assert sensor_chain(section_of(SensorChainParams(), False), FSUB) == \
+        (False, SensorChainParams())
+
+
+def test_a_disabled_chain_is_none(tmp_path):
+    from gear_sim_ros.config import load_config
+    assert load_config(_user_file(tmp_path, "      enabled: false\n")).sensors is None
+
+
+@pytest.mark.parametrize("body, words", [
+    ("      housing:\n        mode_shapes_bearings: [0.1, 0.2]\n",
+     ("sensors.housing.mode_shapes_bearings", "24 values: 6")),
+    ("      housing:\n        mode_damping: [0.02]\n",
+     ("sensors.housing.mode_damping", "4 values, one per mode")),
+    ("      tacho:\n        jitter: 1.0\n",
+     ("unknown parameter sensors.tacho.jitter", "jitter_us")),
+    ("      daq: 5\n", ("'sensors.daq' must be a mapping",)),
+    ("      tacho:\n        level_v: 4.5\n", ("sensors.tacho.level_v = 4.5", "[0.1, 4.16667]")),
+    ("      accelerometer:\n        resonance_hz: 150000.0\n",
+     ("sensors.accelerometer.resonance_hz = 150000", "92160")),
+    ("      housing:\n        channels: [pinion_y]\n",
+     ("sensors.housing.channels = 'pinion_y'", "housing_")),
+])
+def test_a_bad_sensors_section_is_one_line_naming_the_value(tmp_path, body, words):
+    from gear_sim_ros.config import ConfigError, load_config
+    with pytest.raises(ConfigError) as e:
+        load_config(_user_file(tmp_path, body))
+    msg = str(e.value)
+    assert "\n" not in msg and all(w in msg for w in words), msg

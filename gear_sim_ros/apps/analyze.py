@@ -37,7 +37,7 @@ import numpy as np
 
 from .. import topics as T
 from ..analysis.indicators import GearSpec, minimum_window
-from ..analysis.monitor import WindowedMonitor, WindowResult
+from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor, WindowResult
 from ..analysis.spectrum import welch_amplitude_spectrum
 from ..errors import ParameterError
 from ..parameters import DIAGNOSTICS_BY_NAME
@@ -62,6 +62,14 @@ class Header:
     teeth_from: str
     units: dict
     note: str | None = None      # said once every check has passed (an old recording)
+
+    @property
+    def channels(self) -> tuple[str, ...]:
+        """The vibration channels the recording holds: the bodies' six, and the sensor
+        chain's housing channels its units name (stream format 8 on; the tacho is not a
+        vibration channel)."""
+        cols = self.units.get(T.VIBRATION.name, {})
+        return ACC_CHANNELS + tuple(c for c in cols if c.startswith("housing_"))
 
 
 @dataclass
@@ -154,7 +162,8 @@ def read_recording(path: str | os.PathLike[str], header: Header, channel: str,
     node sees them), the channel's samples kept in contiguous stretches."""
     wanted = [header.vibration_topic] + ([header.condition_topic] if header.condition_topic
                                           else [])
-    monitor = WindowedMonitor(GearSpec(*header.teeth), None, window_s, hop_s)
+    monitor = WindowedMonitor(GearSpec(*header.teeth), None, window_s, hop_s,
+                              channels=header.channels)
     rec = Recording(header, channel, 0.0)
     stretches: list[tuple[int, list[np.ndarray]]] = []
     for topic, _type, _log, _pub, msg in iter_messages(path, wanted):

@@ -239,7 +239,7 @@ def sensor_chain_cost(cfg: SimConfig, seconds: float = 3.0) -> float:
     print(f"    with the fast path, {2 * seconds:g} s from the start: {fast['on'][0]:.1f} x "
           f"real time with the chain (replayed from sample {fast['on'][1]}) against "
           f"{fast['off'][0]:.1f} x without (the pipeline's target of <= 20 % more CPU "
-          "is not measured here: the chain is not in the pipeline yet)")
+          "at 1 x: gear-sim bench node)")
     return extra
 
 
@@ -438,7 +438,7 @@ def _bare_block_s(block: int = 512, blocks: int = 600, paced_s: float = 0.0,
     here), so the paced figure is the like-for-like baseline of a node at 1 x."""
     cfg = load_config()
     fs = cfg.params.sample_rate
-    sim = GearboxSimulator(cfg.params, cfg.condition)
+    sim = GearboxSimulator(cfg.params, cfg.condition, sensors=cfg.sensors)  # as the node
     # a second of work first: after the sleep of a measurement the core needs a
     # moment to reach its clock speed (the first 0.2 s ran 1.7 times slower here)
     t0 = time.monotonic()

@@ -21,7 +21,9 @@ from ..errors import GearSimError
 from ..parameters import CONDITION_KEYS, group_keys
 from ..physics.geometry import GearGeometry
 from ..physics.model import Condition, ModelParams
+from ..physics.sensors import SensorChainParams
 from .errors import ConfigError
+from .sensors import check_keys, sensor_chain
 
 PACKAGE = "gear_sim_ros"
 DEFAULT_FILE = "gear_sim.yaml"
@@ -43,6 +45,8 @@ class SimConfig:
     seed: int = 0
     path: Path | str | None = None    # the file, or what the values came from (a node)
     extra: dict = field(default_factory=dict)   # top-level keys for other tools (nodes)
+    #: the sensor chain when ``sensors.enabled`` (None: off, or no ``sensors`` section)
+    sensors: SensorChainParams | None = None
 
 
 def config_dir() -> Path:
@@ -127,11 +131,13 @@ def _group(values: dict, name: str, keys: Sequence[str], path: Path | str | None
 def parse_parameters(values: dict, path: Path | str | None = None,
                      extra_keys: Collection[str] = ()) -> SimConfig:
     """Build a :class:`SimConfig` from a ``ros__parameters`` mapping."""
-    known = set(CONDITION_KEYS) | {"seed", "geometry", "model", "sampling", "gears"} \
+    known = set(CONDITION_KEYS) | {"seed", "geometry", "model", "sampling", "gears",
+                                   "sensors"} \
         | set(extra_keys)
     unknown = sorted(set(values) - known)
     if unknown:
         raise ConfigError(f"{path}: unknown parameter {unknown[0]!r}")
+    section = check_keys(values["sensors"], path) if "sensors" in values else None
     try:
         geo = _group(values, "geometry", GEOMETRY_KEYS, path)
         geometry = GearGeometry.from_table(**geo)
@@ -144,12 +150,16 @@ def parse_parameters(values: dict, path: Path | str | None = None,
                              table_per_mesh=smp["table_per_mesh"], **gears)
         cond = Condition.from_engineering(**{k: values[k] for k in CONDITION_KEYS if k in values})
         cond.check_for(geometry)
+        sensors = None
+        if section is not None:
+            enabled, chain = sensor_chain(section, params.sample_rate * params.substeps)
+            sensors = chain if enabled else None
     except GearSimError as e:
         raise ConfigError(f"{path}: {e}" if path else str(e)) from None
     except (TypeError, KeyError) as e:
         raise ConfigError(f"{path}: missing or malformed parameter ({e})") from None
     extra = {k: values[k] for k in extra_keys if k in values}
-    return SimConfig(params, cond, int(values.get("seed", 0)), path, extra)
+    return SimConfig(params, cond, int(values.get("seed", 0)), path, extra, sensors)
 
 
 def merge(base: dict, override: dict) -> dict:

@@ -71,26 +71,29 @@ def _modal(forces: np.ndarray, phi_in: np.ndarray, phi_out: np.ndarray, sos: np.
     form II transposed, as scipy's sosfilt; state ``zi`` (modes, 2), updated) and its
     share of each channel's acceleration, added into ``out`` (channels, rows)."""
     n_modes, n_ch = phi_out.shape
-    for r in range(forces.shape[0]):
-        for m in range(n_modes):
+    for r in range(np.uint64(forces.shape[0])):
+        for m in range(np.uint64(n_modes)):
             p = 0.0
-            for i in range(6):
+            for i in range(np.uint64(6)):
                 p += phi_in[m, i] * forces[r, i]
             y = sos[m, 0] * p + zi[m, 0]
             zi[m, 0] = sos[m, 1] * p - sos[m, 4] * y + zi[m, 1]
             zi[m, 1] = sos[m, 2] * p - sos[m, 5] * y
-            for j in range(n_ch):
+            for j in range(np.uint64(n_ch)):
                 out[j, r] += phi_out[m, j] * y
 
 
 @njit(cache=True, fastmath=False)
 def _biquads(x: np.ndarray, sos: np.ndarray, zi: np.ndarray) -> None:
     """Cascaded biquads on each row of ``x`` (channels, samples) in place; ``zi``
-    (sections, 2, channels), updated."""
-    for c in range(x.shape[0]):
-        for r in range(x.shape[1]):
+    (sections, 2, channels), updated. The channels advance together, sample by sample
+    (each channel's recursion is a chain of dependent operations; side by side they
+    overlap), each with the same operations as alone."""
+    n_sec, n_ch = sos.shape[0], x.shape[0]
+    for r in range(x.shape[1]):
+        for c in range(n_ch):
             v = x[c, r]
-            for k in range(sos.shape[0]):
+            for k in range(n_sec):
                 y = sos[k, 0] * v + zi[k, 0, c]
                 zi[k, 0, c] = sos[k, 1] * v - sos[k, 4] * y + zi[k, 1, c]
                 zi[k, 1, c] = sos[k, 2] * v - sos[k, 5] * y
@@ -99,19 +102,78 @@ def _biquads(x: np.ndarray, sos: np.ndarray, zi: np.ndarray) -> None:
 
 
 @njit(cache=True, fastmath=True)
-def _fir_decimate(ext: np.ndarray, taps: np.ndarray, ss: int, out: np.ndarray) -> None:
-    """out[c, s] = sum_m taps[m] ext[c, s ss + m] (channels first). Each output is the
-    same instruction sequence whatever the number of outputs, so a stream cut into any
-    blocks gives the same bits."""
-    n_taps = taps.shape[0]
-    for c in range(out.shape[0]):
+def _daq_block(vt: np.ndarray, hist: np.ndarray, taps: np.ndarray, ss: int, range_v: float,
+               noise: np.ndarray, lsb: float, top: float, out: np.ndarray) -> int:
+    """The DAQ on ``vt`` (channels, substeps): clip at +-``range_v``, the FIR ``taps`` at
+    the substep rate and decimation by ``ss`` (output s is sum_m taps[m] ext[s ss + m],
+    ext the last L - 1 substeps ``hist`` (channels, L - 1; updated) then these), then
+    ``noise`` (outputs, its channels: added to the first ones) and quantisation to
+    ``lsb`` within [-top, top - 1] steps, into ``out`` (channels, outputs). Returns the
+    outputs with a clipped substep in their own sample interval [s ss, (s + 1) ss).
+    Unsigned indices in the filter's loop: numba checks a signed index for wrapping
+    round, and that check kept the loop from vectorising (4 x slower)."""
+    n_ch, n_sub = vt.shape
+    n_h = hist.shape[1]
+    n_out = out.shape[1]
+    ext = np.empty((n_ch, n_h + n_sub))
+    ext[:, :n_h] = hist
+    clipped = 0
+    for g in range(n_sub // ss):
+        flag = False
+        for c in range(n_ch):
+            for j in range(g * ss, (g + 1) * ss):
+                v = vt[c, j]
+                if v > range_v:
+                    v = range_v
+                    flag = True
+                elif v < -range_v:
+                    v = -range_v
+                    flag = True
+                ext[c, n_h + j] = v
+        if flag:
+            clipped += 1
+    n_taps = np.uint64(taps.shape[0])
+    n_noise = noise.shape[1] if noise.shape[0] > 0 else 0
+    for c in range(n_ch):
         row = ext[c]
-        for s in range(out.shape[1]):
-            base = s * ss
+        for s in range(n_out):
+            base = np.uint64(s * ss)
             a = 0.0
             for m in range(n_taps):
                 a += taps[m] * row[base + m]
-            out[c, s] = a
+            if c < n_noise:
+                a += noise[s, c]
+            q = np.rint(a / lsb)
+            if q > top - 1.0:
+                q = top - 1.0
+            elif q < -top:
+                q = -top
+            out[c, s] = q * lsb
+    hist[:, :] = ext[:, n_sub:]
+    return clipped
+
+
+@njit(cache=True, fastmath=True)
+def _front(forces: np.ndarray, phi_in: np.ndarray, phi_out: np.ndarray, mode_sos: np.ndarray,
+           mode_zi: np.ndarray, src: np.ndarray, sens_sos: np.ndarray, sens_zi: np.ndarray,
+           gain: np.ndarray, sig: np.ndarray) -> None:
+    """The housing (:func:`_modal`), the sources ``src`` (channels, substeps; empty:
+    none), the accelerometers (:func:`_biquads`) and their gains into ``sig``'s first
+    channels, zeroed first: one compiled call per block."""
+    n_ch = phi_out.shape[1]
+    for j in range(n_ch):
+        for r in range(sig.shape[1]):
+            sig[j, r] = 0.0
+    _modal(forces, phi_in, phi_out, mode_sos, mode_zi, sig)
+    if src.shape[0] > 0:
+        for j in range(n_ch):
+            for r in range(sig.shape[1]):
+                sig[j, r] += src[j, r]
+    _biquads(sig[:n_ch], sens_sos, sens_zi)
+    for j in range(n_ch):
+        g = gain[j]
+        for r in range(sig.shape[1]):
+            sig[j, r] *= g
 
 
 @njit(cache=True, fastmath=False)
@@ -248,19 +310,24 @@ class Housing:
         if len(set(self.channels)) != len(self.channels):
             raise ParameterError("sensors.housing.channels", list(self.channels),
                                  "names must differ")
+        n_ch = len(self.channels)
+        key = "sensors.housing."
         for m, mode in enumerate(self.modes):
-            key = f"sensors.housing.modes[{m}]"
-            check_range(key + ".frequency_hz", mode.frequency_hz, 1.0,
+            check_range(f"{key}mode_frequencies_hz[{m}]", mode.frequency_hz, 1.0,
                         0.45 * sample_rate_sub)
-            check_range(key + ".damping", mode.damping, 1e-4, 0.5)
+            check_range(f"{key}mode_damping[{m}]", mode.damping, 1e-4, 0.5)
             if len(mode.at_bearings) != 6:
-                raise ParameterError(key + ".at_bearings", list(mode.at_bearings),
-                                     "6 values (pinion x, y, z, gear x, y, z)")
-            if len(mode.at_sensors) != len(self.channels):
-                raise ParameterError(key + ".at_sensors", list(mode.at_sensors),
-                                     f"{len(self.channels)} values, one per channel")
-            for v in mode.at_bearings + mode.at_sensors:
-                check_range(key + " shape value", v, -100.0, 100.0)
+                raise ParameterError(f"{key}mode_shapes_bearings (mode {m})",
+                                     list(mode.at_bearings),
+                                     "6 values per mode (pinion x, y, z, gear x, y, z)")
+            if len(mode.at_sensors) != n_ch:
+                raise ParameterError(f"{key}mode_shapes_sensors (mode {m})",
+                                     list(mode.at_sensors),
+                                     f"{n_ch} values per mode, one per channel")
+            for i, v in enumerate(mode.at_bearings):
+                check_range(f"{key}mode_shapes_bearings[{6 * m + i}]", v, -100.0, 100.0)
+            for i, v in enumerate(mode.at_sensors):
+                check_range(f"{key}mode_shapes_sensors[{n_ch * m + i}]", v, -100.0, 100.0)
 
     def accelerance(self, f_hz: np.ndarray) -> np.ndarray:
         """The closed form: housing acceleration per bearing force [(m/s^2)/N],
@@ -390,6 +457,9 @@ class SensorChainParams:
         check_range("sensors.seed", self.seed, 0, 2 ** 32 - 1, integer=True)
 
 
+_NO_NOISE = np.zeros((0, 0))
+_NO_SOURCES = np.zeros((0, 0))
+
 #: jitter values per edge number: a table long enough that no pattern shows within a
 #: run of 2**20 edges (29 h at 10 pulses per revolution and 1500 rpm, then it repeats)
 _JITTER_TABLE = 1 << 20
@@ -431,8 +501,10 @@ class SensorChain:
             * math.sqrt(sample_rate / 2.0)
         self._mode_zi: np.ndarray | None = None
         self._sensor_zi: np.ndarray | None = None
+        #: the DAQ filter's last L - 1 substeps (:func:`_daq_block`)
         self._hist: np.ndarray | None = None
-        self._n_hist = self._taps.size - 1
+        #: each sensor's actual gain, V per m/s^2
+        self._gain = self._v_per_ms2 * (1.0 + self.sensitivity_error)
         # tacho: (the last turn count, the level, substeps so far, pending edges)
         self._tacho_state: np.ndarray | None = None
         self._pending = np.zeros((64, 2))        # (time in substeps, +-1)
@@ -463,13 +535,23 @@ class SensorChain:
         self._housing_into(forces, out)
         return out.T
 
-    def _housing_into(self, forces: np.ndarray, out: np.ndarray) -> None:
-        """The housing's accelerations added into ``out`` (channels, substeps)."""
+    def _start_housing(self, forces: np.ndarray) -> None:
+        """The modes at rest under the first force: each mode section's steady state."""
         if self._mode_zi is None:
-            # at rest under the first force: the steady state of each mode's section
             p0 = self._phi_in @ forces[0]
             self._mode_zi = np.array([sosfilt_zi(self._mode_sos[m:m + 1])[0] * p0[m]
                                       for m in range(p0.size)]).reshape(p0.size, 2)
+
+    def _start_sensors(self, v0: np.ndarray) -> None:
+        """The sensors in their steady state under their first input ``v0`` (channels,)."""
+        if self._sensor_zi is None:
+            self._sensor_zi = np.ascontiguousarray(
+                sosfilt_zi(self._sensor_sos)[:, :, None] * v0[None, :])
+
+    def _housing_into(self, forces: np.ndarray, out: np.ndarray) -> None:
+        """The housing's accelerations added into ``out`` (channels, substeps)."""
+        self._start_housing(forces)
+        assert self._mode_zi is not None
         _modal(np.ascontiguousarray(forces), self._phi_in, self._phi_out, self._mode_sos,
                self._mode_zi, out)
 
@@ -483,11 +565,10 @@ class SensorChain:
     def _sensor_into(self, v: np.ndarray) -> None:
         """The accelerometers on ``v`` (channels, substeps) in place: acceleration in,
         volts out."""
-        if self._sensor_zi is None:
-            self._sensor_zi = np.ascontiguousarray(
-                sosfilt_zi(self._sensor_sos)[:, :, None] * v[None, :, 0])
+        self._start_sensors(v[:, 0])
+        assert self._sensor_zi is not None
         _biquads(v, self._sensor_sos, self._sensor_zi)
-        v *= (self._v_per_ms2 * (1.0 + self.sensitivity_error))[:, None]
+        v *= self._gain[:, None]
 
     def tacho_signal(self, turns: np.ndarray) -> np.ndarray:
         """The tacho's level [V] at the substep rate: the mean over each substep's
@@ -516,25 +597,18 @@ class SensorChain:
         """:meth:`daq` on ``vt`` (channels, substeps); returns (channels, samples)."""
         daq, ss = self.params.daq, self.substeps
         n_ch, n_sub = vt.shape
-        r = daq.range_v
-        over = np.abs(vt) > r
-        clipped = 0
-        if over.any():
-            vt = np.clip(vt, -r, r)
-            clipped = int(np.count_nonzero(over.reshape(n_ch, -1, ss).any(axis=(0, 2))))
-        if self._hist is None:
-            self._hist = np.repeat(vt[:, :1], self._n_hist, axis=1)
-        ext = np.concatenate((self._hist, vt), axis=1)
         n = n_sub // ss
-        out = np.empty((n_ch, n))
-        _fir_decimate(ext, self._taps, ss, out)
-        self._hist = ext[:, ext.shape[1] - self._n_hist:].copy()
+        if self._hist is None:
+            # the filter starts as if the first value had always been there
+            self._hist = np.repeat(np.clip(vt[:, :1], -daq.range_v, daq.range_v),
+                                   self._taps.size - 1, axis=1)
         if noise_channels and self._noise_v > 0:
-            out[:noise_channels] += self._noise_rng.standard_normal(
-                (n, noise_channels)).T * self._noise_v
-        lsb = daq.lsb_v
-        top = 2.0 ** (daq.bits - 1)
-        out = np.clip(np.round(out / lsb), -top, top - 1) * lsb
+            noise = self._noise_rng.standard_normal((n, noise_channels)) * self._noise_v
+        else:
+            noise = _NO_NOISE
+        out = np.empty((n_ch, n))
+        clipped = _daq_block(vt, self._hist, self._taps, ss, daq.range_v, noise, daq.lsb_v,
+                             2.0 ** (daq.bits - 1), out)
         return out, clipped
 
     def process(self, forces: np.ndarray, pinion_turns: np.ndarray,
@@ -542,11 +616,24 @@ class SensorChain:
         """One block: ``forces`` (n * substeps, 6) [N], the shafts' turn fractions
         (n * substeps,). Returns (n, channels + 1)."""
         n_ch = self.n_channels
-        sig = np.zeros((n_ch + 1, forces.shape[0]))
-        self._housing_into(forces, sig[:n_ch])
+        forces = np.ascontiguousarray(forces, dtype=float)
+        self._start_housing(forces)
+        assert self._mode_zi is not None
+        src = _NO_SOURCES
         if self.sources.active:
-            self.sources.add_into(sig[:n_ch], pinion_turns)
-        self._sensor_into(sig[:n_ch])
+            src = np.zeros((n_ch, forces.shape[0]))
+            self.sources.add_into(src, pinion_turns)
+        if self._sensor_zi is None:
+            # the sensors' first input: the housing's first value (on a copy of its
+            # state) and the sources'
+            first = np.zeros((n_ch, 1))
+            _modal(forces[:1], self._phi_in, self._phi_out, self._mode_sos,
+                   self._mode_zi.copy(), first)
+            self._start_sensors(first[:, 0] + (src[:, 0] if src.size else 0.0))
+        assert self._sensor_zi is not None
+        sig = np.empty((n_ch + 1, forces.shape[0]))
+        _front(forces, self._phi_in, self._phi_out, self._mode_sos, self._mode_zi, src,
+               self._sensor_sos, self._sensor_zi, self._gain, sig)
         turns = pinion_turns if self.params.tacho.shaft == "pinion" else gear_turns
         sig[n_ch] = self.tacho_signal(turns)
         out, clipped = self._daq_t(sig, n_ch)

@@ -68,10 +68,14 @@ class DiagnosticsNode(Node):
         g = lambda n: self.get_parameter(n).value  # noqa: E731
         self.gear = GearSpec(int(g("teeth_pinion")), int(g("teeth_gear")))
         self.channels = tuple(g("channels"))
-        unknown = [c for c in self.channels if c not in ACC_CHANNELS]
+        # the bodies' channels, or the sensor chain's housing channels (their names are
+        # the simulator's parameters; a block without one is said in the log)
+        unknown = [c for c in self.channels
+                   if c not in ACC_CHANNELS and not c.startswith("housing_")]
         if unknown:
             raise ParameterError("channels", list(self.channels),
-                                 "columns of the vibration stream: " + ", ".join(ACC_CHANNELS))
+                                 "columns of the vibration stream: " + ", ".join(ACC_CHANNELS)
+                                 + ", or the sensor chain's housing_* channels")
         self.shaft_hz = float(g("speed_rpm")) / 60.0
         # the same checks as a live change, before anything runs (one line, exit 2)
         reason = self._check({n: g(n) for n in LIVE_CHECKED})

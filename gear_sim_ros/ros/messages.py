@@ -120,9 +120,9 @@ class FloatTable:
         return msg
 
 
-def units_msg(version: str) -> String:
+def units_msg(version: str, sensor_columns: tuple[str, ...] = ()) -> String:
     """The latched ``gearbox/units`` message: :func:`~gear_sim_ros.topics.units_json`."""
-    return String(data=units_json(version))
+    return String(data=units_json(version, sensor_columns))
 
 
 def status(name: str, hardware_id: str, level: str, message: str, values: dict) -> DiagnosticStatus:

@@ -27,7 +27,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.parameter import Parameter
 
 from ..errors import ParameterError
-from ..parameters import ParamSpec, check_value
+from ..parameters import ParamSpec, check_value, nested_get
 
 if TYPE_CHECKING:
     from rclpy.node import Node
@@ -132,8 +132,7 @@ def declare_model(node: Node, specs: Sequence[ParamSpec], defaults: dict) -> Non
     others = [s for s in specs if not s.name.startswith("geometry.")]
 
     def file_value(s: ParamSpec) -> Any:
-        group, _, key = s.name.partition(".")
-        return defaults.get(group, {}).get(key)
+        return nested_get(defaults, s.name)
     declare(node, geometry, {}, values={s.name: file_value(s) for s in geometry})
     geo = GearGeometry.from_table(**{s.short: node.get_parameter(s.name).value
                                      for s in geometry})

@@ -48,6 +48,7 @@ from ..parameters import (
     check_value,
     condition_specs,
     fixed_specs,
+    nested_set,
 )
 from ..physics.simulator import GearboxSimulator
 from ..physics.stream import VibrationStream, gear_error_columns
@@ -74,8 +75,7 @@ if TYPE_CHECKING:
     from ..physics.model import Condition
 
 #: the tables of the two sample streams (the registry's columns; the angles travel with
-#: the vibration)
-VIBRATION = FloatTable(T.VIBRATION.columns)
+#: the vibration, and the sensor chain's columns follow them when it runs)
 TRUTH_TABLE = FloatTable(T.GROUND_TRUTH.columns)
 #: shortest timer period at real time (a 512-sample block lasts 10 ms, so the
 #: default stream goes out in bursts of 5 blocks, as DAQ drivers deliver theirs)
@@ -109,7 +109,17 @@ class SimulatorNode(Node):
             + "; loading the compiled integrator (compiled once per install and mesh "
             "model: up to a minute on first use)")
         self.sim = GearboxSimulator(cfg.params, cfg.condition, seed=cfg.seed,
-                                    fast_path=bool(self.get_parameter("fast_path").value))
+                                    fast_path=bool(self.get_parameter("fast_path").value),
+                                    sensors=cfg.sensors)
+        chain = self.sim.sensor_chain
+        self.sensor_columns: tuple[str, ...] = () if chain is None else chain.columns
+        self.vibration_columns = T.VIBRATION.columns + self.sensor_columns
+        self.vibration_table = FloatTable(self.vibration_columns)
+        if chain is not None:
+            self.get_logger().info(
+                "sensor chain: housing channels " + ", ".join(chain.columns[:-1])
+                + f" and a tacho of {chain.params.tacho.pulses_per_rev} pulses per "
+                f"revolution of the {chain.params.tacho.shaft} on gearbox/vibration")
         self.stream = VibrationStream(self.sim, scenario.steps if scenario else ())
         self.fs = cfg.params.sample_rate
         self.frame_id = self.get_parameter("frame_id").value
@@ -175,8 +185,7 @@ class SimulatorNode(Node):
         values = {k: self.get_parameter(k).value for k in CONDITION_KEYS}
         values["seed"] = self.get_parameter("seed").value
         for s in fixed:
-            group, key = s.name.split(".", 1)
-            values.setdefault(group, {})[key] = self.get_parameter(s.name).value
+            nested_set(values, s.name, self.get_parameter(s.name).value)
         return parse_parameters(values, "parameters of " + self.get_name())
 
     def _make_publishers(self, bus: LocalBus | None) -> None:
@@ -189,7 +198,7 @@ class SimulatorNode(Node):
         self.pub_end = pub(PointCloud2, T.STREAM_END)
         # the units of every column, once and latched: a recording names its own units
         self.pub_units = pub(String, T.UNITS)
-        self.pub_units.publish(units_msg(__version__))
+        self.pub_units.publish(units_msg(__version__, self.sensor_columns))
         # the gear pair's deviations, once and latched: part of the ground truth
         self.pub_gear_errors = pub(PointCloud2, T.GEAR_ERRORS)
         self.pub_gear_errors.publish(table_msg(gear_error_columns(self.sim.params), 0,
@@ -389,10 +398,10 @@ class SimulatorNode(Node):
                                      gears=(self.sim.params.accuracy_grade,
                                             self.sim.params.gear_seed))
             self.pub_cond.publish(table_msg(cols, stamp_ns(index, self.fs), self.frame_id))
-        vib = VIBRATION.empty(b.n)
-        for k, name in enumerate(T.VIBRATION.columns):
+        vib = self.vibration_table.empty(b.n)
+        for k, name in enumerate(self.vibration_columns):
             vib[:, k] = b.column(name)
-        self.pub_vib.publish(VIBRATION.message(vib, t_ns, self.frame_id))
+        self.pub_vib.publish(self.vibration_table.message(vib, t_ns, self.frame_id))
         self.flow.sent(t_ns)
         if self.publish_truth:
             truth = TRUTH_TABLE.empty(b.n)
@@ -437,7 +446,23 @@ class SimulatorNode(Node):
             f"{c['severity']:g}, {c['speed_rpm']:g} rpm, {c['load_torque_nm']:g} N m"
             + (f" (set point {setpoint:.1f} rpm, ramping)" if self.sim.ramping else ""),
             {**c, "setpoint_rpm": setpoint, "ramping": self.sim.ramping})
-        self.pub_diag.publish(diagnostic_array(self, [stream, cond]))
+        statuses = [stream, cond]
+        chain = self.sim.sensor_chain
+        if chain is not None:
+            clipped = chain.clipped_samples
+            daq = chain.params.daq
+            statuses.append(status(
+                f"{name}: sensors", self.frame_id, "WARN" if clipped else "OK",
+                (f"the DAQ clipped {clipped} samples at +-{daq.range_v:g} V: raise "
+                 "sensors.daq.range_v or lower the sensitivity") if clipped else
+                f"{len(self.sensor_columns) - 1} housing channels and a tacho, no clipping",
+                {"channels": ",".join(self.sensor_columns), "clipped_samples": clipped,
+                 "daq_range_v": daq.range_v, "daq_bits": daq.bits,
+                 "sensitivity_mv_per_g": chain.params.accelerometer.sensitivity_mv_per_g,
+                 "tacho_pulses_per_rev": chain.params.tacho.pulses_per_rev,
+                 "tacho_shaft": chain.params.tacho.shaft,
+                 "tacho_delay_s": chain.tacho_delay}))
+        self.pub_diag.publish(diagnostic_array(self, statuses))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

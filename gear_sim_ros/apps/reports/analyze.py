@@ -54,10 +54,14 @@ def analyze_recording(path: str | os.PathLike[str], out_dir: str | os.PathLike[s
     ``out_dir`` is created; errors are :class:`ParameterError` (named after the
     arguments) or :class:`RecordingError`."""
     say = progress or (lambda m: None)
-    if channel not in ACC_CHANNELS:
-        raise ParameterError("channel", channel, "one of " + ", ".join(ACC_CHANNELS))
+    if channel not in ACC_CHANNELS and not channel.startswith("housing_"):
+        raise ParameterError("channel", channel, "one of " + ", ".join(ACC_CHANNELS)
+                             + ", or a housing_* channel of the recording")
     window_s, hop_s = check_window_and_hop(window_s, hop_s)
     header = read_header(path, teeth)
+    if channel not in header.channels:
+        raise ParameterError("channel", channel, "one of the recording's "
+                             + ", ".join(header.channels))
     if header.conditions and window_s > 0:
         check_window_for_speeds(window_s, GearSpec(*header.teeth),
                                 [float(r["speed_rpm"][0]) / 60.0 for r in header.conditions])
@@ -167,7 +171,7 @@ def trends_figure(path: Path, rec: Recording, gaps: Sequence[Mapping[str, Any]],
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(len(TREND_INDICATORS), 1,
                              figsize=(11, 2.0 * len(TREND_INDICATORS)), sharex=True)
-    ch = ACC_CHANNELS.index(rec.channel)
+    ch = rec.header.channels.index(rec.channel)
     breaks = set(trend_breaks(rec.results, hop_s, rec.sample_rate, gaps))
     # a NaN between two windows that are not one hop apart breaks the line
     rows: list[WindowResult | None] = []

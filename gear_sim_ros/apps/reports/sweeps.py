@@ -254,7 +254,7 @@ def _claim_grid(ax: Any, rows: list[dict], title: str = "", groups: bool = False
     green, red, grey = (0.55, 0.85, 0.55), (0.95, 0.55, 0.5), (0.8, 0.8, 0.8)
     for i, claim in enumerate(CLAIMS):
         for j, col in enumerate(cols):
-            r = by[(claim.name, *col)]
+            r = by[(claim.name, col[0], col[1])]
             color = grey if r["holds"] is None else green if r["holds"] else red
             hatch = "///" if r["contact_loss_samples"] else None
             x, y = (i, j) if transpose else (j, i)
@@ -268,7 +268,7 @@ def _claim_grid(ax: Any, rows: list[dict], title: str = "", groups: bool = False
     n_claims, n_cols = len(CLAIMS), len(cols)
     claim_labels = [_wrap(c.text, 30 if transpose else 28) for c in CLAIMS]
     labels = [col[1] for col in cols]
-    defaults = [by[(CLAIMS[0].name, *col)]["default_point"] for col in cols]
+    defaults = [by[(CLAIMS[0].name, col[0], col[1])]["default_point"] for col in cols]
     if transpose:
         ax.set_xlim(0, n_claims)
         ax.set_ylim(n_cols, 0)
