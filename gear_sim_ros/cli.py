@@ -83,7 +83,7 @@ LIVE_RATE = 50.0
 
 
 def _score_parser(p: argparse.ArgumentParser) -> None:
-    from .apps.score import BASELINES, Protocol
+    from .apps.score import ANGLE_SOURCES, BASELINES, Protocol
     d = Protocol()
     p.add_argument("dataset", help="dataset folder (gear-sim dataset)")
     p.add_argument("--detector", action="append", default=[], metavar="NAME",
@@ -94,8 +94,13 @@ def _score_parser(p: argparse.ArgumentParser) -> None:
                         "replayed into it (docs: scoring a detector); scored alone")
     p.add_argument("--out", default="score_out", metavar="DIR",
                    help="report folder (default: %(default)s)")
-    p.add_argument("--channel", default=d.channel, help="channel of the baselines "
-                   "(default: %(default)s)")
+    p.add_argument("--channel", default=d.channel, help="channel of the baselines: a "
+                   "body's, or a housing_* channel of the dataset's sensor chain (default: "
+                   "%(default)s)")
+    p.add_argument("--angle", default=d.angle, choices=ANGLE_SOURCES,
+                   help="the baselines' shaft angle: exact (the model's) or tacho (estimated "
+                        "from the tacho channel, as a test rig does; detectors then get no "
+                        "exact angle) (default: %(default)s)")
     p.add_argument("--window-s", type=float, default=d.window_s, metavar="S",
                    help="window given to offline detectors, s (default: %(default)s, the "
                         "diagnostics node's)")
@@ -284,6 +289,9 @@ def _run_score(args: argparse.Namespace) -> int:
     if args.live:
         args.rate = check_range("--rate", LIVE_RATE if args.rate is None else args.rate,
                                 0.0, 1000.0, low_open=True)
+    if args.live and args.angle != "exact":
+        raise ParameterError("--angle", args.angle, "exact with --live (a live detector "
+                             "node gets the stream as it is; the tacho is on it)")
     if args.live and (args.detector or args.workers is not None or args.scheduler):
         raise ParameterError("--live", args.live, "scored alone: without --detector, "
                              "--workers and --scheduler")
@@ -291,7 +299,7 @@ def _run_score(args: argparse.Namespace) -> int:
     proto = Protocol(window_s=args.window_s, hop_s=args.hop_s, channel=args.channel,
                      false_alarms_per_hour=args.false_alarms_per_hour,
                      calibration_fraction=args.calibration_fraction,
-                     nab_window_s=args.nab_window_s)
+                     nab_window_s=args.nab_window_s, angle=args.angle)
     with _option_names(window_s="--window-s", hop_s="--hop-s", channel="--channel",
                        false_alarms_per_hour="--false-alarms-per-hour",
                        calibration_fraction="--calibration-fraction",

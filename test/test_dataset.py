@@ -275,9 +275,17 @@ def test_case_files_decode_with_rclpy_as_the_simulator_node_publishes_them(refer
     from gear_sim_ros.physics.model import Condition
     from gear_sim_ros.recording.encode import DEFINITIONS
     from gear_sim_ros.recording.schema import full_definition
-    from gear_sim_ros.ros.messages import condition_columns, table_msg, time_msg, units_msg
-    from gear_sim_ros.ros.simulator_node import TRUTH_TABLE, VIBRATION
+    from gear_sim_ros.ros.messages import (
+        FloatTable,
+        condition_columns,
+        table_msg,
+        time_msg,
+        units_msg,
+    )
+    from gear_sim_ros.ros.simulator_node import TRUTH_TABLE
     from gear_sim_ros.table import read_columns, read_table
+    from gear_sim_ros.topics import VIBRATION as VIBRATION_TOPIC
+    VIBRATION = FloatTable(VIBRATION_TOPIC.columns)      # a case without the sensor chain
     classes = {"sensor_msgs/msg/PointCloud2": PointCloud2, "std_msgs/msg/String": String,
                "rosgraph_msgs/msg/Clock": Clock}
     for type_name, text in DEFINITIONS.items():
@@ -755,3 +763,43 @@ def test_a_speed_profile_template_ramps_every_case_and_keeps_the_fault_onset(tmp
     assert 1650 < rpm_end < 1850
     with pytest.raises(D.DatasetError, match="profile.to_rpm"):
         D.parse_spec({**doc, "profile": {**doc["profile"], "to_rpm": 9000.0}}, "t")
+
+
+def test_a_spec_with_sensor_channels_runs_the_chain_of_its_parameters_file(tmp_path):
+    """Housing and tacho channels in ``channels`` switch the parameters file's sensor chain
+    on for those cases (in their rows, so in their hashes); each case's columns are the
+    plain simulator's with that chain, from every format alike. Without them the rows
+    carry no chain (and the cases do not pay for it)."""
+    from gear_sim_ros.config import parse_parameters
+    from gear_sim_ros.physics.simulator import GearboxSimulator
+    doc = {"seed": 4, "duration_s": 0.5, "settle_s": 0.1, "formats": ["mcap", "npz"],
+           "channels": ["pinion_y", "housing_output_y", "tacho"],
+           "grid": {"severity": [0.0, 0.5]}, "scenario": {"kind": "onset", "onset_s": [0.2, 0.3]}}
+    spec = D.parse_spec(doc, "t")
+    assert all(r["parameters"]["sensors"]["enabled"] is True for r in spec.rows)
+    plain_spec = D.parse_spec({**doc, "channels": ["pinion_y"]}, "t")
+    assert all("sensors" not in r["parameters"] for r in plain_spec.rows)
+    assert D.run_dataset(spec, tmp_path / "ds", workers=0).ok
+    ds = D.load(tmp_path / "ds")
+    row = spec.rows[0]
+    cfg = parse_parameters({**row["parameters"], **row["condition"], **row["initial"],
+                            "seed": row["seed"]})
+    assert cfg.sensors is not None
+    sim = GearboxSimulator(cfg.params, cfg.condition, seed=row["seed"], sensors=cfg.sensors)
+    sim.advance(int(round(0.1 * 51200)))                    # the spec's settle_s
+    b = sim.advance(int(round(0.5 * 51200)))
+    for source in ("npz", "mcap"):
+        got = ds.columns(0, source=source)
+        for c in ("pinion_y", "housing_output_y", "tacho"):
+            np.testing.assert_array_equal(got[c], b.column(c).astype(np.float32),
+                                          err_msg=f"{source} {c}")
+    # the MCAP carries every channel of the chain, named with its units
+    from gear_sim_ros.recording.reader import iter_messages
+    units = [json.loads(m.data) for *_x, m in
+             iter_messages(tmp_path / "ds" / manifest(tmp_path / "ds")[0]["file"],
+                           ["/gearbox/units"])][0]
+    assert {"housing_input_y", "housing_output_y", "housing_output_z", "tacho"} <= \
+        set(units["units"]["gearbox/vibration"])
+    with pytest.raises(D.DatasetError, match=r"channels\[1\] = 'housing_top_z' is not "
+                                             r"allowed: one of .*housing_output_z, tacho"):
+        D.parse_spec({**doc, "channels": ["pinion_y", "housing_top_z"]}, "t")

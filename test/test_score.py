@@ -216,3 +216,54 @@ def test_the_auc_of_a_continuous_parameter_is_split_in_quantile_bins():
     assert groups[-1].endswith("]") and groups[0].endswith(")")
     assert SR.bin_edges([1.0, 2.0, 1.0, 2.0]) is None          # few values: by value
     assert SR.group_of(2.0, None) == "2.0"
+
+
+def test_baselines_from_the_tacho_match_the_exact_angle_on_a_housing_channel(tmp_path):
+    """With ``angle='tacho'`` the baselines estimate the pinion's angle from the tacho in
+    each window (detectors get no exact angle); on a housing channel their FM4 per
+    window is the exact angle's within 3 % (the reference: the same channel's FM4 on
+    the model's exact angle, over the same span between the window's first and last
+    tacho edges). A dataset without a tacho, or a housing channel it does not have, is
+    refused in one line before any case is scored."""
+    from gear_sim_ros.analysis.indicators import GearSpec, IndicatorEngine
+    from gear_sim_ros.analysis.kernels import shaft_rate_hz
+    from gear_sim_ros.analysis.order_tracking import angle_from_tacho
+    spec = {**SPEC, "channels": ["pinion_y", "pinion_angle", "housing_output_y", "tacho"],
+            "grid": {"severity": [0.0, 1.0]}, "random": {"cases": 1}}
+    out = tmp_path / "ds"
+    assert D.run_dataset(D.parse_spec(spec, "t"), out, workers=0).ok
+    proto = S.Protocol(window_s=0.5, hop_s=0.25, channel="housing_output_y", angle="tacho")
+    ds = D.load(out)
+    job = {"path": str(out / ds.rows()[1]["file"]), "case_id": "c", "sample_rate_hz": 51200.0,
+           "speed_rpm": 1500.0, "load_torque_nm": 20.0, "protocol": vars(proto),
+           "detectors": ["fm4"], "teeth_pinion": 58, "teeth_gear": 47,
+           "tacho_pulses_per_rev": 10, "tacho_shaft": "pinion"}
+    got = S.score_case(job)["detectors"]["fm4"]["scores"]
+    cols = ds.columns(1, ["housing_output_y", "pinion_angle", "tacho"], source="mcap")
+    eng = IndicatorEngine(GearSpec(58, 47))
+    want = []
+    for a in range(0, cols["tacho"].size - 25600 + 1, 12800):
+        est = angle_from_tacho(cols["tacho"][a:a + 25600], 51200.0, 10)
+        x = cols["housing_output_y"][a + est.start:a + est.stop].astype(float)
+        exact = cols["pinion_angle"][a + est.start:a + est.stop].astype(float)
+        want.append(eng.compute(x[None, :], 51200.0, shaft_rate_hz(exact, 51200.0),
+                                exact)["fm4"][0])
+    assert len(got) == len(want) > 5
+    np.testing.assert_allclose(got, want, rtol=0.03)
+    assert max(want) > 2 * min(want)            # the fault shows: the check is not vacuous
+    with pytest.raises(S.ScoreError, match="angle = 'tacho' is not possible: the dataset's "
+                                           "cases have no tacho"):
+        from gear_sim_ros.apps.reports.score import _check_channels
+        _check_channels(_NoChain(), {"case": 0}, S.Protocol(angle="tacho"),
+                        {"tacho_pulses_per_rev": None})
+    with pytest.raises(S.ScoreError, match="channel = 'housing_top_z' is not in the "
+                                           "dataset: its cases have the housing channels"):
+        R.run_scoring(out, ["fm4"], str(tmp_path / "o"),
+                      S.Protocol(channel="housing_top_z"), workers=0)
+
+
+class _NoChain:
+    """A dataset whose cases have no sensor chain (what _check_channels reads of it)."""
+
+    def spec_row(self, i):
+        return {"channels": ["pinion_y"], "parameters": {}}

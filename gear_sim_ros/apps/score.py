@@ -62,10 +62,25 @@ from ..topics import ACC_COLUMNS, ANGLE_COLUMNS
 #: the built-in indicators offered as baselines (their names in IndicatorEngine)
 BASELINES = ("fm4", "ser_1", "na4", "kurtosis", "rms")
 #: what a detector's reset(info) receives: what a monitoring system knows of its machine
+#: (``tacho_pulses_per_rev`` and ``tacho_shaft``: its tacho, None without one)
 INFO_KEYS = ("teeth_pinion", "teeth_gear", "sample_rate_hz", "channel", "channels",
-             "speed_rpm", "load_torque_nm")
-#: the columns of every window a detector sees
+             "speed_rpm", "load_torque_nm", "tacho_pulses_per_rev", "tacho_shaft")
+#: the columns of every window a detector sees with the exact angle
 WINDOW_CHANNELS = tuple(sorted(ACC_COLUMNS + ANGLE_COLUMNS))
+#: where the baselines' shaft angle comes from: the model's exact angle (the ground
+#: truth a simulation has), or the tacho channel of the sensor chain (what a test rig
+#: has: computed order tracking, gear_sim_ros.analysis.order_tracking)
+ANGLE_SOURCES = ("exact", "tacho")
+
+
+def window_channels(proto: Protocol) -> tuple[str, ...]:
+    """The columns of every window under ``proto``: the bodies' channels and the exact
+    angles, or (angle from the tacho) the bodies' channels and the tacho, without the
+    exact angles; and the protocol's channel (a housing channel)."""
+    cols = ACC_COLUMNS + (ANGLE_COLUMNS if proto.angle == "exact" else ("tacho",))
+    if proto.channel not in cols:
+        cols += (proto.channel,)
+    return tuple(sorted(cols))
 
 
 class ScoreError(GearSimError):
@@ -92,13 +107,17 @@ class Protocol:
     false_alarms_per_hour: float = 1.0
     calibration_fraction: float = 0.5
     nab_window_s: float = 5.0
+    angle: str = "exact"
 
     def check(self) -> Protocol:
         """This protocol, or ParameterError naming the first number out of its range."""
         for spec in PROTOCOL_SPECS:
             spec.check(getattr(self, spec.name))
-        if self.channel not in ACC_COLUMNS:
-            raise ParameterError("channel", self.channel, "one of " + ", ".join(ACC_COLUMNS))
+        if self.channel not in ACC_COLUMNS and not self.channel.startswith("housing_"):
+            raise ParameterError("channel", self.channel, "one of " + ", ".join(ACC_COLUMNS)
+                                 + ", or a housing_* channel of the dataset's sensor chain")
+        if self.angle not in ANGLE_SOURCES:
+            raise ParameterError("angle", self.angle, "one of " + ", ".join(ANGLE_SOURCES))
         return self
 
     def lines(self) -> list[str]:
@@ -116,6 +135,10 @@ class Protocol:
             "alarms: alarm onsets in healthy stretches",
             f"  NAB (Lavin and Ahmad 2015): one window per faulty case from its onset, "
             f"{self.nab_window_s:g} s long; profiles " + ", ".join(NAB_PROFILES),
+            f"  channel {self.channel}; shaft angle: " + (
+                "the model's exact angle" if self.angle == "exact" else
+                "estimated from the tacho channel in each window (computed order tracking; "
+                "detectors get no exact angle)"),
         ]
 
 
@@ -166,12 +189,26 @@ class _Baseline:
     def reset(self, info: dict) -> None:
         self.engine = IndicatorEngine(GearSpec(info["teeth_pinion"], info["teeth_gear"]))
         self.channel = info["channel"]
+        self.tacho = (info["tacho_pulses_per_rev"], info["tacho_shaft"]) \
+            if "pinion_angle" not in info["channels"] else None
 
     def update(self, window: dict, fs: float, start: int) -> Any:
         assert self.engine is not None
-        angle = window["pinion_angle"]
+        x = window[self.channel]
+        if self.tacho is None:
+            angle = window["pinion_angle"]
+        else:
+            # the pinion's angle from the tacho's edges, over the samples between the
+            # window's first and last edge (the indicators on that span)
+            from ..analysis.order_tracking import angle_from_tacho
+            pulses, shaft = self.tacho
+            est = angle_from_tacho(window["tacho"], fs, pulses)
+            x = x[est.start:est.stop]
+            angle = est.angle
+            if shaft == "gear":       # the pinion turns 1 / ratio times per gear turn
+                angle = angle * (self.engine.gear.teeth_gear / self.engine.gear.teeth_pinion)
         shaft_hz = shaft_rate_hz(angle, fs)
-        v = self.engine.compute(window[self.channel][None, :], fs, shaft_hz, angle)
+        v = self.engine.compute(x[None, :], fs, shaft_hz, angle)
         return float(v[self.name][0])
 
 
@@ -215,11 +252,13 @@ def score_case(job: dict) -> dict:
     from ..dataset import read_case_columns
     proto = Protocol(**job["protocol"])
     fs = float(job["sample_rate_hz"])
-    cols = read_case_columns(job["path"], WINDOW_CHANNELS)
-    n = cols["pinion_angle"].size
+    channels = window_channels(proto)
+    cols = read_case_columns(job["path"], channels)
+    n = cols[channels[0]].size
     starts, ends = windows_of(n, fs, proto)
-    info = {k: job[k] for k in ("teeth_pinion", "teeth_gear", "speed_rpm", "load_torque_nm")}
-    info.update(channel=proto.channel, sample_rate_hz=fs, channels=list(WINDOW_CHANNELS))
+    info = {k: job[k] for k in ("teeth_pinion", "teeth_gear", "speed_rpm", "load_torque_nm",
+                                "tacho_pulses_per_rev", "tacho_shaft")}
+    info.update(channel=proto.channel, sample_rate_hz=fs, channels=list(channels))
     assert set(info) == set(INFO_KEYS)
     out: dict[str, Any] = {"starts": starts.tolist(), "ends": ends.tolist(), "detectors": {}}
     for name in job["detectors"]:

@@ -60,7 +60,8 @@ class CaseSimulation:
         geo = cfg.params.geometry
         self.teeth = (geo.teeth_pinion, geo.teeth_gear)
         t = time.perf_counter()
-        sim = GearboxSimulator(cfg.params, cfg.condition, seed=row["seed"], fast_path=fast_path)
+        sim = GearboxSimulator(cfg.params, cfg.condition, seed=row["seed"], fast_path=fast_path,
+                               sensors=cfg.sensors)
         self.settle = int(round(row["settle_s"] * fs))
         sim.advance(self.settle)
         self.sim = sim
@@ -181,10 +182,13 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
     out = _Written()
     keep = list(row["channels"]) if len(row["formats"]) > 1 else []
     out.kept = {c: np.empty(n_total, np.float32) for c in keep}
-    vib_enc = float_table_encoder(VIBRATION_COLUMNS, frame)
+    chain = case.sim.sensor_chain
+    sensor_columns = () if chain is None else chain.columns
+    vib_columns = VIBRATION_COLUMNS + sensor_columns          # as the simulator node's
+    vib_enc = float_table_encoder(vib_columns, frame)
     truth_enc = float_table_encoder(TRUTH_COLUMNS, frame)
     try:
-        w.write(T.UNITS.absolute, string_cdr(T.units_json(__version__)), 0)
+        w.write(T.UNITS.absolute, string_cdr(T.units_json(__version__, sensor_columns)), 0)
         params = case.sim.params
         w.write(T.GEAR_ERRORS.absolute, table_cdr(gear_error_columns(params), 0, frame), 0)
         gears = (params.accuracy_grade, params.gear_seed)
@@ -197,9 +201,9 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
                 w.write(T.CONDITION_TOPIC.absolute,
                         table_cdr(condition_columns(cond, k, fs, mu, teeth, gears), t, frame),
                         t)
-            vib, truth = _rows(b, VIBRATION_COLUMNS), _rows(b, TRUTH_COLUMNS)
+            vib, truth = _rows(b, vib_columns), _rows(b, TRUTH_COLUMNS)
             for c in keep:
-                src = vib[:, VIBRATION_COLUMNS.index(c)] if c in VIBRATION_COLUMNS else \
+                src = vib[:, vib_columns.index(c)] if c in vib_columns else \
                     truth[:, TRUTH_COLUMNS.index(c)]
                 out.kept[c][done:done + b.n] = src
             for j in range(0, b.n, bs):

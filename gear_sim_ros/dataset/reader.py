@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import topics as T
 from .errors import DatasetError
-from .rows import CHANNELS, TRUTH_COLUMNS, VIBRATION_COLUMNS
+from .rows import CHANNELS, TRUTH_COLUMNS, VIBRATION_COLUMNS, is_sensor_column
 from .spec import DATASET_FORMAT, FORMATS
 from .store import MANIFEST, sha256_file
 
@@ -54,10 +54,11 @@ class Dataset:
             raise DatasetError(f"{self.root}: case {i} is {r['status']}"
                                + (f" ({r['error']})" if r["error"] else ""))
         want = list(channels) if channels is not None else list(r["channels"])
-        bad = [c for c in want if c not in CHANNELS]
+        bad = [c for c in want if c not in CHANNELS and not is_sensor_column(c)]
         if bad:
             raise DatasetError(f"channels: {bad[0]!r} is not a column; columns: "
-                               + ", ".join(CHANNELS))
+                               + ", ".join(CHANNELS) + ", and a sensor chain's housing_* "
+                               "and tacho")
         stored = [f for f in ("npz", "parquet") if r.get(f"{f}_file")]
         if source is None:
             fits = set(want) <= set(r["channels"])
@@ -109,8 +110,9 @@ def read_case_columns(path: str | os.PathLike, channels: Sequence[str] = CHANNEL
     available = topics(path)
     wanted = []
     for t in (T.VIBRATION.absolute, T.GROUND_TRUTH.absolute):
-        cols = VIBRATION_COLUMNS if t == T.VIBRATION.absolute else TRUTH_COLUMNS
-        if any(c in cols for c in channels) and t in available:
+        on = (lambda c: c in VIBRATION_COLUMNS or is_sensor_column(c)) \
+            if t == T.VIBRATION.absolute else (lambda c: c in TRUTH_COLUMNS)
+        if any(on(c) for c in channels) and t in available:
             wanted.append(t)
     parts: dict[str, list] = {c: [] for c in channels}
     for _topic, *_x, msg in iter_messages(path, wanted):

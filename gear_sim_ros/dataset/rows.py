@@ -11,8 +11,15 @@ from .. import topics as T
 #: the columns of the vibration and ground-truth topics (the registry's)
 VIBRATION_COLUMNS = T.VIBRATION.columns
 TRUTH_COLUMNS = T.GROUND_TRUTH.columns
-#: every column a case can give (``channels``); the default: the vibration table
+#: every column a case can give (``channels``) without the sensor chain; the default:
+#: the vibration table
 CHANNELS = VIBRATION_COLUMNS + TRUTH_COLUMNS
+
+
+def is_sensor_column(name: str) -> bool:
+    """A sensor chain's column (a housing channel, the tacho): a case that asks for one
+    runs the chain of its parameters file, and its vibration topic carries it."""
+    return name.startswith("housing_") or name == T.TACHO_COLUMN
 
 
 def canonical(obj: Any) -> str:

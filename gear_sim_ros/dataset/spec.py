@@ -19,12 +19,21 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
+from .. import topics as T
 from ..config.errors import ConfigError
 from ..config.files import parse_yaml, read_text
 from ..parameters import DATASET, GEARS, ParamSpec, condition_specs, spec_named
 from . import design as D
 from .errors import DatasetError
-from .rows import CHANNELS, VIBRATION_COLUMNS, canonical, describe, int_hash, row_hash
+from .rows import (
+    CHANNELS,
+    VIBRATION_COLUMNS,
+    canonical,
+    describe,
+    int_hash,
+    is_sensor_column,
+    row_hash,
+)
 
 #: version of the spec and of the manifest's layout
 DATASET_FORMAT = 1
@@ -61,6 +70,7 @@ class _Model:
     condition: dict            # the file's condition, in engineering units
     sample_rate: float
     specs: dict                # condition parameter name -> spec (and "seed")
+    sensor_columns: tuple = ()  # the file's sensor chain's columns (housing_*, tacho)
 
 
 def load_spec(path: str | os.PathLike) -> DatasetSpec:
@@ -88,6 +98,13 @@ def parse_spec(doc: Any, source: str = "<spec>", base_dir: str | os.PathLike | N
                "reads)")
     settings = _settings(s, doc)
     model = _model(s, doc.get("parameters_file"), source, base_dir)
+    settings["channels"] = s.choice_list("channels", doc.get("channels"),
+                                         CHANNELS + model.sensor_columns, VIBRATION_COLUMNS)
+    parameters = model.parameters
+    if any(is_sensor_column(c) for c in settings["channels"]):
+        # the sensor chain of the parameters file, on for these cases (part of the rows,
+        # so of their hashes)
+        parameters = {**parameters, "sensors": {**model.values["sensors"], "enabled": True}}
     fs = model.sample_rate
     samples = int(round(settings["duration_s"] * fs))
     if samples < 1:
@@ -99,7 +116,7 @@ def parse_spec(doc: Any, source: str = "<spec>", base_dir: str | os.PathLike | N
     scen = D.scenario(s, doc.get("scenario", "onset"), settings["duration_s"], fs)
     prof = D.profile(s, doc.get("profile"), settings["duration_s"], model.specs)
     common = {"format": DATASET_FORMAT, "gear_sim_ros": __version__,
-              "parameters": model.parameters, "scenario": scen["kind"],
+              "parameters": parameters, "scenario": scen["kind"],
               "duration_s": settings["duration_s"], "samples": samples,
               "sample_rate_hz": fs, "settle_s": settings["settle_s"],
               "block_size": settings["block_size"], "frame_id": settings["frame_id"],
@@ -117,8 +134,6 @@ def _settings(s: D.SpecChecker, doc: dict) -> dict:
     for spec in DATASET:
         v = doc.get(spec.name, spec.default)
         out[spec.name] = s.param(spec, v, spec.name)
-    out["channels"] = s.choice_list("channels", doc.get("channels"), CHANNELS,
-                                    VIBRATION_COLUMNS)
     formats = s.choice_list("formats", doc.get("formats"), FORMATS, ["mcap"])
     if "mcap" not in formats:
         s.fail("formats", formats, "mcap is always written (the labelled recording every "
@@ -150,9 +165,11 @@ def _model(s: D.SpecChecker, pfile: Any, source: str,
                                    condition_specs(cfg.params.geometry.teeth_pinion)}
     specs["seed"] = SEED
     specs.update(GEAR_SPECS)
+    housing = values.get("sensors", {}).get("housing", {}).get("channels", [])
     return _Model({g: values.get(g, {}) for g in ("geometry", "model", "sampling", "gears")},
                   values,
-                  cfg.condition.describe(), cfg.params.sample_rate, specs)
+                  cfg.condition.describe(), cfg.params.sample_rate, specs,
+                  tuple(housing) + (T.TACHO_COLUMN,))
 
 
 def _base(s: D.SpecChecker, given: Any, model: _Model) -> tuple[dict, int | None]:

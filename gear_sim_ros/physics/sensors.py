@@ -52,192 +52,16 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 from scipy.signal import sosfilt_zi
 
 from ..errors import ParameterError, check_range
+from .sensor_kernels import _biquads, _daq_block, _front, _modal, _tacho
 from .sources import Background, ElectricalTones, SourceBank
 from .sources import G as G  # re-exported: the chain's constants and sources
 
 #: the bearing force columns, in the kernel's order (pinion x, y, z; gear x, y, z)
 FORCE_COLUMNS = ("pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z")
 SHAFTS = ("pinion", "gear")
-
-
-@njit(cache=True, fastmath=True)
-def _modal(forces: np.ndarray, phi_in: np.ndarray, phi_out: np.ndarray, sos: np.ndarray,
-           zi: np.ndarray, out: np.ndarray) -> None:
-    """The housing at the substep rate: per mode the modal force, one biquad (direct
-    form II transposed, as scipy's sosfilt; state ``zi`` (modes, 2), updated) and its
-    share of each channel's acceleration, added into ``out`` (channels, rows)."""
-    n_modes, n_ch = phi_out.shape
-    for r in range(np.uint64(forces.shape[0])):
-        for m in range(np.uint64(n_modes)):
-            p = 0.0
-            for i in range(np.uint64(6)):
-                p += phi_in[m, i] * forces[r, i]
-            y = sos[m, 0] * p + zi[m, 0]
-            zi[m, 0] = sos[m, 1] * p - sos[m, 4] * y + zi[m, 1]
-            zi[m, 1] = sos[m, 2] * p - sos[m, 5] * y
-            for j in range(np.uint64(n_ch)):
-                out[j, r] += phi_out[m, j] * y
-
-
-@njit(cache=True, fastmath=False)
-def _biquads(x: np.ndarray, sos: np.ndarray, zi: np.ndarray) -> None:
-    """Cascaded biquads on each row of ``x`` (channels, samples) in place; ``zi``
-    (sections, 2, channels), updated. The channels advance together, sample by sample
-    (each channel's recursion is a chain of dependent operations; side by side they
-    overlap), each with the same operations as alone."""
-    n_sec, n_ch = sos.shape[0], x.shape[0]
-    for r in range(x.shape[1]):
-        for c in range(n_ch):
-            v = x[c, r]
-            for k in range(n_sec):
-                y = sos[k, 0] * v + zi[k, 0, c]
-                zi[k, 0, c] = sos[k, 1] * v - sos[k, 4] * y + zi[k, 1, c]
-                zi[k, 1, c] = sos[k, 2] * v - sos[k, 5] * y
-                v = y
-            x[c, r] = v
-
-
-@njit(cache=True, fastmath=True)
-def _daq_block(vt: np.ndarray, hist: np.ndarray, taps: np.ndarray, ss: int, range_v: float,
-               noise: np.ndarray, lsb: float, top: float, out: np.ndarray) -> int:
-    """The DAQ on ``vt`` (channels, substeps): clip at +-``range_v``, the FIR ``taps`` at
-    the substep rate and decimation by ``ss`` (output s is sum_m taps[m] ext[s ss + m],
-    ext the last L - 1 substeps ``hist`` (channels, L - 1; updated) then these), then
-    ``noise`` (outputs, its channels: added to the first ones) and quantisation to
-    ``lsb`` within [-top, top - 1] steps, into ``out`` (channels, outputs). Returns the
-    outputs with a clipped substep in their own sample interval [s ss, (s + 1) ss).
-    Unsigned indices in the filter's loop: numba checks a signed index for wrapping
-    round, and that check kept the loop from vectorising (4 x slower)."""
-    n_ch, n_sub = vt.shape
-    n_h = hist.shape[1]
-    n_out = out.shape[1]
-    ext = np.empty((n_ch, n_h + n_sub))
-    ext[:, :n_h] = hist
-    clipped = 0
-    for g in range(n_sub // ss):
-        flag = False
-        for c in range(n_ch):
-            for j in range(g * ss, (g + 1) * ss):
-                v = vt[c, j]
-                if v > range_v:
-                    v = range_v
-                    flag = True
-                elif v < -range_v:
-                    v = -range_v
-                    flag = True
-                ext[c, n_h + j] = v
-        if flag:
-            clipped += 1
-    n_taps = np.uint64(taps.shape[0])
-    n_noise = noise.shape[1] if noise.shape[0] > 0 else 0
-    for c in range(n_ch):
-        row = ext[c]
-        for s in range(n_out):
-            base = np.uint64(s * ss)
-            a = 0.0
-            for m in range(n_taps):
-                a += taps[m] * row[base + m]
-            if c < n_noise:
-                a += noise[s, c]
-            q = np.rint(a / lsb)
-            if q > top - 1.0:
-                q = top - 1.0
-            elif q < -top:
-                q = -top
-            out[c, s] = q * lsb
-    hist[:, :] = ext[:, n_sub:]
-    return clipped
-
-
-@njit(cache=True, fastmath=True)
-def _front(forces: np.ndarray, phi_in: np.ndarray, phi_out: np.ndarray, mode_sos: np.ndarray,
-           mode_zi: np.ndarray, src: np.ndarray, sens_sos: np.ndarray, sens_zi: np.ndarray,
-           gain: np.ndarray, sig: np.ndarray) -> None:
-    """The housing (:func:`_modal`), the sources ``src`` (channels, substeps; empty:
-    none), the accelerometers (:func:`_biquads`) and their gains into ``sig``'s first
-    channels, zeroed first: one compiled call per block."""
-    n_ch = phi_out.shape[1]
-    for j in range(n_ch):
-        for r in range(sig.shape[1]):
-            sig[j, r] = 0.0
-    _modal(forces, phi_in, phi_out, mode_sos, mode_zi, sig)
-    if src.shape[0] > 0:
-        for j in range(n_ch):
-            for r in range(sig.shape[1]):
-                sig[j, r] += src[j, r]
-    _biquads(sig[:n_ch], sens_sos, sens_zi)
-    for j in range(n_ch):
-        g = gain[j]
-        for r in range(sig.shape[1]):
-            sig[j, r] *= g
-
-
-@njit(cache=True, fastmath=False)
-def _tacho(turns: np.ndarray, state: np.ndarray, pending: np.ndarray, jitter: np.ndarray,
-           pulses: float, duty: float, sigma: float, shift: float, level: float,
-           out: np.ndarray) -> None:
-    """The tacho at the substep rate: the mean level over each substep's interval
-    (k - 1, k] of the pulse train whose edges lie where the shaft's turn count
-    ``pulses`` x turns passes a whole number (rising) or a whole number + ``duty``
-    (falling), each moved by ``shift`` + ``sigma`` x the jitter of its edge number
-    (times in substeps). ``state``: (count at the last substep, level, its global index,
-    pending edges); ``pending`` (64, 2): edges found but not yet reached (time, +-1)."""
-    c_prev = state[0]
-    lev = state[1]
-    k = state[2]
-    n_pend = int(state[3])
-    n_jit = jitter.shape[0]
-    t_prev = c_prev / pulses
-    for r in range(turns.shape[0]):
-        k += 1.0
-        d = turns[r] - (t_prev - math.floor(t_prev))
-        d -= math.floor(d + 0.5)                    # the shortest way round
-        t_now = t_prev + d
-        c = t_now * pulses
-        for e in range(2):
-            off = 0.0 if e == 0 else duty
-            a = math.floor(c_prev - off)
-            b = math.floor(c - off)
-            if a != b:
-                top = a if a > b else b
-                frac = (top + off - c_prev) / (c - c_prev)
-                num = int(top) * 2 + e
-                when = k - 1.0 + frac + shift + sigma * jitter[num % n_jit]
-                sign = 1.0 if e == 0 else -1.0
-                if b < a:
-                    sign = -sign                     # turning backwards
-                # keep the pending edges in time order
-                i = n_pend
-                while i > 0 and pending[i - 1, 0] > when:
-                    pending[i, 0] = pending[i - 1, 0]
-                    pending[i, 1] = pending[i - 1, 1]
-                    i -= 1
-                pending[i, 0] = when
-                pending[i, 1] = sign
-                n_pend += 1
-        v = lev
-        used = 0
-        while used < n_pend and pending[used, 0] <= k:
-            step = pending[used, 1] * level
-            v += step * (k - pending[used, 0])
-            lev += step
-            used += 1
-        if used:
-            for i in range(n_pend - used):
-                pending[i, 0] = pending[i + used, 0]
-                pending[i, 1] = pending[i + used, 1]
-            n_pend -= used
-        out[r] = v
-        c_prev = c
-        t_prev = t_now
-    state[0] = c_prev
-    state[1] = lev
-    state[2] = k
-    state[3] = n_pend
 
 
 def _bilinear_resonance(w: float, zeta: float, fs: float) -> np.ndarray:
@@ -616,6 +440,8 @@ class SensorChain:
         """One block: ``forces`` (n * substeps, 6) [N], the shafts' turn fractions
         (n * substeps,). Returns (n, channels + 1)."""
         n_ch = self.n_channels
+        if forces.shape[0] == 0:                # no samples: nothing changes
+            return np.zeros((0, n_ch + 1))
         forces = np.ascontiguousarray(forces, dtype=float)
         self._start_housing(forces)
         assert self._mode_zi is not None

@@ -40,6 +40,7 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
     if not rows:
         raise ScoreError(f"{dataset_dir}: no complete case to score")
     teeth = _teeth(ds, rows[0])
+    _check_channels(ds, rows[0], proto, teeth)
     jobs = []
     for r in rows:
         jobs.append({"path": str(dataset_dir / r["file"]), "case_id": r["case_id"],
@@ -79,12 +80,31 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
 
 
 def _teeth(ds: Any, row: dict) -> dict:
-    """The gears of the dataset's cases, from the first case's spec row (every case of a
-    spec shares the parameters file)."""
-    geo = ds.spec_row(int(row["case"]))["parameters"]["geometry"]
-    return {"teeth_pinion": int(geo["teeth_pinion"]), "teeth_gear": int(geo["teeth_gear"])}
+    """The gears and the tacho of the dataset's cases, from the first case's spec row
+    (every case of a spec shares the parameters file; no sensor chain: no tacho)."""
+    params = ds.spec_row(int(row["case"]))["parameters"]
+    geo = params["geometry"]
+    tacho = params.get("sensors", {}).get("tacho")
+    return {"teeth_pinion": int(geo["teeth_pinion"]), "teeth_gear": int(geo["teeth_gear"]),
+            "tacho_pulses_per_rev": int(tacho["pulses_per_rev"]) if tacho else None,
+            "tacho_shaft": str(tacho["shaft"]) if tacho else None}
 
 
+
+
+def _check_channels(ds: Any, row: dict, proto: Protocol, machine: dict) -> None:
+    """The protocol's channel and angle source exist in the dataset: ScoreError (one line)
+    before any case is scored."""
+    sensors = ds.spec_row(int(row["case"]))["parameters"].get("sensors")
+    chain = set(sensors["housing"]["channels"]) | {"tacho"} if sensors else set()
+    if proto.channel.startswith("housing_") and proto.channel not in chain:
+        raise ScoreError(f"channel = {proto.channel!r} is not in the dataset: its cases "
+                         + ("have the housing channels " + ", ".join(sorted(chain - {'tacho'}))
+                            if chain else "have no sensor chain (give housing_* channels "
+                            "in the spec's channels)"))
+    if proto.angle == "tacho" and machine["tacho_pulses_per_rev"] is None:
+        raise ScoreError("angle = 'tacho' is not possible: the dataset's cases have no "
+                         "tacho (give tacho in the spec's channels)")
 
 
 def write_report(report: dict, out: Path) -> None:
