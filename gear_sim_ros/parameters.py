@@ -455,6 +455,9 @@ def default_of(spec: ParamSpec, values: dict) -> Any:
     return v
 
 
+#: where the diagnostics' and the baselines' shaft angle comes from: the stream's exact
+#: angle, or its tacho channel (computed order tracking)
+ANGLE_SOURCES = ("exact", "tacho")
 #: the diagnostics node's parameters (defaults here: the parameters file is the simulator's)
 DIAGNOSTICS = (
     ParamSpec("window_s", float, "window length, s; must hold 10 periods of the slower shaft "
@@ -482,6 +485,14 @@ DIAGNOSTICS = (
               read_only=True),
     ParamSpec("speed_rpm", float, "pinion speed used until the stream or the condition topic "
               "gives one, rpm", 10.0, 6000.0, unit="rpm"),
+    ParamSpec("angle_source", str, "the shaft angle of the TSA and the shaft rate: exact (the "
+              "stream's pinion_angle column) | tacho (estimated in each window from the "
+              "stream's tacho column, as a test rig has it)", choices=ANGLE_SOURCES,
+              read_only=True, default="exact"),
+    ParamSpec("tacho_pulses_per_rev", int, "the tacho's pulses per revolution (default: the "
+              "simulator's sensors.tacho.pulses_per_rev)", 1, 1000, read_only=True),
+    ParamSpec("tacho_shaft", str, "the tacho's shaft: pinion | gear (default: the simulator's "
+              "sensors.tacho.shaft)", choices=TACHO_SHAFTS, read_only=True),
 )
 #: the diagnostics' limits, for the plain analysis engine's own checks
 DIAGNOSTICS_BY_NAME = {s.name: s for s in DIAGNOSTICS}

@@ -127,6 +127,17 @@ TACHO_COLUMN = "tacho"
 TACHO_UNIT = "V (the tacho's pulses through the DAQ)"
 
 
+#: the ground truth's column with the sensor chain: the DAQ clipped within the sample
+DAQ_CLIPPED = "daq_clipped"
+DAQ_CLIPPED_UNIT = "1 (flag: the DAQ clipped a channel within the sample)"
+
+
+def truth_columns(chain: bool) -> tuple[str, ...]:
+    """gearbox/ground_truth's columns: the model's, and with the sensor chain
+    ``daq_clipped``."""
+    return GROUND_TRUTH.columns + ((DAQ_CLIPPED,) if chain else ())
+
+
 def vibration_units(sensor_columns: tuple[str, ...] = ()) -> dict[str, str]:
     """The units of gearbox/vibration's columns with the sensor chain's ``sensor_columns``
     (housing channels, then ``tacho``) after the bodies' and the angles."""
@@ -219,6 +230,8 @@ def units_document(version: str, sensor_columns: tuple[str, ...] = ()) -> dict:
     ``sensor_columns``, when it runs)."""
     units = {t.name: dict(t.units) for t in TOPICS if t.units}
     units[VIBRATION.name] = vibration_units(sensor_columns)
+    if sensor_columns:
+        units[GROUND_TRUTH.name][DAQ_CLIPPED] = DAQ_CLIPPED_UNIT
     return {"format_version": FORMAT_VERSION, "gear_sim_ros": version, "units": units}
 
 

@@ -87,3 +87,43 @@ def test_automatic_window_holds_whole_turns_of_both_shafts(cfg):
     exact = line_amplitudes(x, FS, [1425.0, 1450.0, 1475.0])
     got = [r.values["lsb_1_1"][1], r.values["mesh_1"][1], r.values["usb_1_1"][1]]
     assert np.allclose(got, exact, rtol=1e-9)
+
+
+@pytest.mark.parametrize("shaft", ["pinion", "gear"])
+def test_the_angle_from_the_tacho_gives_the_exact_angles_indicators(cfg, shaft):
+    """``tacho=(pulses, shaft)`` (the diagnostics node's ``angle_source: tacho``): each
+    window's angle comes from the stream's tacho column, a tacho on either shaft; FM4
+    and NA4 of a housing channel are those of the exact angle over the same span (the
+    window's first to last tacho edge) within 3 %, and the shaft rate within 1e-4."""
+    from gear_sim_ros.analysis.kernels import shaft_rate_hz
+    from gear_sim_ros.analysis.order_tracking import angle_from_tacho
+    from gear_sim_ros.physics.sensors import SensorChainParams, Tacho
+    sim = GearboxSimulator(cfg.params, cfg.condition.with_(severity=0.5),
+                           sensors=SensorChainParams(tacho=Tacho(shaft=shaft)))
+    mon = WindowedMonitor(GearSpec(58, 47), None, window_s=0.5, hop_s=0.5,
+                          channels=("housing_output_y",), tacho=(10, shaft))
+    results, x, exact, tacho = [], [], [], []
+    for _ in range(200):
+        b = sim.advance(512)
+        cols = {c: b.column(c) for c in ("housing_output_y", "tacho")}
+        results += mon.feed(stamp_ns(b.start_index, FS), cols).results
+        x.append(b.column("housing_output_y"))
+        exact.append(b.column("pinion_angle"))
+        tacho.append(b.column("tacho"))
+    x, exact, tacho = (np.concatenate(v) for v in (x, exact, tacho))
+    eng = IndicatorEngine(GearSpec(58, 47))
+    assert len(results) >= 3
+    for k, r in enumerate(results):
+        a = k * 25600
+        est = angle_from_tacho(tacho[a:a + 25600], FS, 10)
+        s = slice(a + est.start, a + est.stop)
+        f = shaft_rate_hz(exact[s], FS)
+        want = eng.compute(x[None, s], FS, f, exact[s])
+        assert r.shaft_hz == pytest.approx(f, rel=1e-4)
+        for name in ("fm4", "na4"):
+            assert r.values[name][0] == pytest.approx(want[name][0], rel=0.03), (k, name)
+    mon_none = WindowedMonitor(GearSpec(58, 47), None, channels=("housing_output_y",),
+                               tacho=(10, shaft))
+    with pytest.raises(ValueError, match="the stream has no tacho column"):
+        for i in range(3):
+            mon_none.feed(stamp_ns(512 * i, FS), {"housing_output_y": np.zeros(512)})

@@ -414,10 +414,15 @@ def test_clipping_is_counted_and_flagged_in_diagnostics(graph, clip):
                        "sensors.daq.range_v": 0.2, "sensors.tacho.level_v": 0.15})
     sim = sim_node(graph, **params)
     probe = graph.probe()
-    diags = []
+    diags, truth = [], []
     probe.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
-    assert graph.spin_until(lambda: sim.blocks >= 30 and _sensors_status(diags) is not None,
-                            timeout=60.0)
+    collect(probe, "gearbox/ground_truth", STREAM_QOS, truth)
+    assert graph.spin_until(lambda: sim.blocks >= 30 and _sensors_status(diags) is not None
+                            and len(truth) >= 10, timeout=60.0)
+    # the ground truth flags each clipped sample (the DAQ's count is of the same samples)
+    flags = np.concatenate([read_columns(m)["daq_clipped"] for m in truth])
+    assert set(np.unique(flags)) <= {0.0, 1.0}
+    assert (flags.sum() > 0) == clip
     st = _sensors_status(diags)
     values = {kv.key: kv.value for kv in st.values}
     clipped = int(values["clipped_samples"])

@@ -133,6 +133,8 @@ def test_adc_steps_and_clipping():
     over = np.abs(x[:, 0]) > 1.0
     expected = int(np.count_nonzero(over.reshape(n, SS).any(axis=1)))
     assert clipped == expected and 0.3 * n < clipped < 0.35 * n
+    # the per-sample flag (the ground truth's daq_clipped) marks exactly those samples
+    np.testing.assert_array_equal(chain.last_clipped, over.reshape(n, SS).any(axis=1))
 
 
 def test_the_noise_floor_is_its_density():
@@ -215,7 +217,7 @@ def test_the_fast_path_replays_the_chain_as_rk4_gives_it(cfg):
     slow = GearboxSimulator(cfg.params, cfg.condition, sensors=p, fast_path=False)
     b = slow.advance(n)
     assert a.sensor_columns == b.sensor_columns == (
-        "housing_input_y", "housing_output_y", "housing_output_z", "tacho")
+        "housing_input_y", "housing_output_y", "housing_output_z", "tacho", "daq_clipped")
     lsb_ms2 = p.daq.lsb_v / (p.accelerometer.sensitivity_mv_per_g * 1e-3 / G)
     d = np.abs(a.sensors - b.sensors)
     assert d[:, :3].max() <= 2 * lsb_ms2 + 1e-6 * np.abs(b.sensors[:, :3]).max()

@@ -93,7 +93,7 @@ class WindowedMonitor:
     def __init__(self, gear: GearSpec, sample_rate: float | None, window_s: float = 1.0,
                  hop_s: float = 0.5, channels: Sequence[str] = ACC_CHANNELS,
                  window: str = "hann", n_harmonics: int = 3, n_sidebands: int = 3,
-                 shaft_hz: float | None = None) -> None:
+                 shaft_hz: float | None = None, tacho: tuple[int, str] | None = None) -> None:
         if not window_s >= 0:
             raise ValueError(f"window_s = {window_s!r} is not allowed: must be > 0, or 0 for "
                              "automatic")
@@ -106,6 +106,9 @@ class WindowedMonitor:
         self.window_s, self.hop_s = float(window_s), float(hop_s)
         self.channels = tuple(channels)
         self.shaft_hz = shaft_hz
+        #: (pulses per revolution, shaft): the angle from the stream's tacho column, as a
+        #: test rig has it (computed order tracking per window), not its exact angle
+        self.tacho = tacho
         self.gaps = GapDetector(sample_rate)
         self._pending: tuple[int, dict] | None = None   # first block, while the rate is unknown
         self._synchronous = False      # the automatic window holds whole turns
@@ -178,8 +181,15 @@ class WindowedMonitor:
     def _feed(self, stamp_ns: int, columns: dict) -> list:
         fs = self.sample_rate
         assert fs is not None           # feed() holds the blocks until the rate is known
-        angle = columns.get("pinion_angle")
-        win = self.window_samples(fs, self._speed_of(angle, fs))
+        if self.tacho is not None:
+            angle = columns.get("tacho")        # the windows estimate the angle from it
+            if angle is None:
+                raise ValueError("the stream has no tacho column (the angle is to come from "
+                                 "the tacho: run the simulator's sensor chain)")
+            win = self.window_samples(fs, self.shaft_hz)
+        else:
+            angle = columns.get("pinion_angle")
+            win = self.window_samples(fs, self._speed_of(angle, fs))
         hop = max(1, int(round(self.hop_s * fs)))
         data = np.stack([np.asarray(columns[c], dtype=float) for c in self.channels])
         rows = len(self.channels) + (angle is not None)
@@ -212,6 +222,21 @@ class WindowedMonitor:
             self.windows += 1
         return out
 
+    def _from_tacho(self, x: np.ndarray, tacho: np.ndarray,
+                    fs: float) -> tuple[np.ndarray, np.ndarray]:
+        """The window's channels between its first and last tacho edge, and the pinion's
+        angle there estimated from the edges
+        (:func:`~gear_sim_ros.analysis.order_tracking.angle_from_tacho`)."""
+        from .errors import AnalysisError
+        from .order_tracking import pinion_angle_from_tacho
+        assert self.tacho is not None
+        try:
+            est = pinion_angle_from_tacho(tacho, fs, *self.tacho, (self.gear.teeth_pinion,
+                                                                   self.gear.teeth_gear))
+        except AnalysisError as e:
+            raise ValueError(f"no angle from the tacho in this window: {e}") from None
+        return x[:, est.start:est.stop], est.angle
+
     def _speed_of(self, angle: np.ndarray | None, fs: float) -> float | None:
         """Pinion rate [Hz] from a block's angle column (rounded to 1e-3 Hz, so the
         automatic window stays put at a steady speed), else the given speed."""
@@ -227,12 +252,15 @@ class WindowedMonitor:
         nch = len(self.channels)
         x = self._buf[:nch, a:b]
         angle = self._buf[nch, a:b] if have_angle else None
+        synchronous = self.window_s == 0 and self._synchronous
+        if self.tacho is not None and angle is not None:
+            x, angle = self._from_tacho(x, angle, fs)
+            synchronous = False
         shaft_hz = shaft_rate_hz(angle, fs) if angle is not None else self.shaft_hz
         if shaft_hz is None:
             raise ValueError("no shaft speed: the stream has no pinion_angle column and no "
                              "speed was given")
-        values = self.engine.compute(x, fs, shaft_hz, angle,
-                                     synchronous=self.window_s == 0 and self._synchronous)
+        values = self.engine.compute(x, fs, shaft_hz, angle, synchronous=synchronous)
         t_start_s = self._t0_ns / 1e9 + (self._base + a) / fs
         variation = speed_variation(angle) if angle is not None else math.nan
         return WindowResult(t_start_s, t_start_s + (b - a) / fs, shaft_hz, self.channels, values,

@@ -72,6 +72,17 @@ def angle_from_tacho(tacho: npt.ArrayLike, fs: float, pulses_per_rev: int,
     return TachoAngle(spline(np.arange(start, stop) / fs), start, stop, edges)
 
 
+def pinion_angle_from_tacho(tacho: npt.ArrayLike, fs: float, pulses_per_rev: int,
+                            shaft: str, teeth: tuple[int, int]) -> TachoAngle:
+    """:func:`angle_from_tacho` as the pinion's angle: a tacho on the gear (``shaft``
+    ``"gear"``) turns z1 / z2 times per pinion turn, so its angle is scaled by z2 / z1
+    (``teeth``: (z1, z2))."""
+    est = angle_from_tacho(tacho, fs, pulses_per_rev)
+    if shaft == "gear":
+        est = TachoAngle(est.angle * (teeth[1] / teeth[0]), est.start, est.stop, est.edges)
+    return est
+
+
 def order_resample(x: npt.ArrayLike, fs: float, angle: npt.ArrayLike,
                    points_per_rev: int) -> tuple[np.ndarray, int]:
     """``x`` (n,) at ``points_per_rev`` equal steps per revolution of ``angle`` (n,) [rad,

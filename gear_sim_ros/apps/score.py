@@ -56,7 +56,7 @@ from ..analysis.indicators import GearSpec, IndicatorEngine
 from ..analysis.kernels import shaft_rate_hz
 from ..analysis.scoring import NAB_PROFILES
 from ..errors import GearSimError, ParameterError
-from ..parameters import DETECTOR, DIAGNOSTICS_BY_NAME, ParamSpec, spec_named
+from ..parameters import ANGLE_SOURCES, DETECTOR, DIAGNOSTICS_BY_NAME, ParamSpec, spec_named
 from ..topics import ACC_COLUMNS, ANGLE_COLUMNS
 
 #: the built-in indicators offered as baselines (their names in IndicatorEngine)
@@ -67,10 +67,6 @@ INFO_KEYS = ("teeth_pinion", "teeth_gear", "sample_rate_hz", "channel", "channel
              "speed_rpm", "load_torque_nm", "tacho_pulses_per_rev", "tacho_shaft")
 #: the columns of every window a detector sees with the exact angle
 WINDOW_CHANNELS = tuple(sorted(ACC_COLUMNS + ANGLE_COLUMNS))
-#: where the baselines' shaft angle comes from: the model's exact angle (the ground
-#: truth a simulation has), or the tacho channel of the sensor chain (what a test rig
-#: has: computed order tracking, gear_sim_ros.analysis.order_tracking)
-ANGLE_SOURCES = ("exact", "tacho")
 
 
 def window_channels(proto: Protocol) -> tuple[str, ...]:
@@ -200,13 +196,11 @@ class _Baseline:
         else:
             # the pinion's angle from the tacho's edges, over the samples between the
             # window's first and last edge (the indicators on that span)
-            from ..analysis.order_tracking import angle_from_tacho
-            pulses, shaft = self.tacho
-            est = angle_from_tacho(window["tacho"], fs, pulses)
-            x = x[est.start:est.stop]
-            angle = est.angle
-            if shaft == "gear":       # the pinion turns 1 / ratio times per gear turn
-                angle = angle * (self.engine.gear.teeth_gear / self.engine.gear.teeth_pinion)
+            from ..analysis.order_tracking import pinion_angle_from_tacho
+            g = self.engine.gear
+            est = pinion_angle_from_tacho(window["tacho"], fs, *self.tacho,
+                                          (g.teeth_pinion, g.teeth_gear))
+            x, angle = x[est.start:est.stop], est.angle
         shaft_hz = shaft_rate_hz(angle, fs)
         v = self.engine.compute(x[None, :], fs, shaft_hz, angle)
         return float(v[self.name][0])

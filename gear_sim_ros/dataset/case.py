@@ -21,7 +21,7 @@ from .. import topics as T
 from ..physics.stream import condition_columns, gear_error_columns
 from ..table import stamp_ns
 from .errors import DatasetError
-from .rows import TRUTH_COLUMNS, VIBRATION_COLUMNS, canonical, case_id, file_names, row_hash
+from .rows import VIBRATION_COLUMNS, canonical, case_id, file_names, row_hash
 from .store import HashingFile, sha256_file, write_npz, write_parquet
 
 #: samples integrated per call of the physics (blocks are cut from it): one call per
@@ -185,8 +185,9 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
     chain = case.sim.sensor_chain
     sensor_columns = () if chain is None else chain.columns
     vib_columns = VIBRATION_COLUMNS + sensor_columns          # as the simulator node's
+    truth_columns = T.truth_columns(chain is not None)
     vib_enc = float_table_encoder(vib_columns, frame)
-    truth_enc = float_table_encoder(TRUTH_COLUMNS, frame)
+    truth_enc = float_table_encoder(truth_columns, frame)
     try:
         w.write(T.UNITS.absolute, string_cdr(T.units_json(__version__, sensor_columns)), 0)
         params = case.sim.params
@@ -201,10 +202,10 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
                 w.write(T.CONDITION_TOPIC.absolute,
                         table_cdr(condition_columns(cond, k, fs, mu, teeth, gears), t, frame),
                         t)
-            vib, truth = _rows(b, vib_columns), _rows(b, TRUTH_COLUMNS)
+            vib, truth = _rows(b, vib_columns), _rows(b, truth_columns)
             for c in keep:
                 src = vib[:, vib_columns.index(c)] if c in vib_columns else \
-                    truth[:, TRUTH_COLUMNS.index(c)]
+                    truth[:, truth_columns.index(c)]
                 out.kept[c][done:done + b.n] = src
             for j in range(0, b.n, bs):
                 r, t = min(bs, b.n - j), stamp_ns(done + j, fs)

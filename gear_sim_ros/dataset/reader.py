@@ -110,8 +110,10 @@ def read_case_columns(path: str | os.PathLike, channels: Sequence[str] = CHANNEL
     available = topics(path)
     wanted = []
     for t in (T.VIBRATION.absolute, T.GROUND_TRUTH.absolute):
-        on = (lambda c: c in VIBRATION_COLUMNS or is_sensor_column(c)) \
-            if t == T.VIBRATION.absolute else (lambda c: c in TRUTH_COLUMNS)
+        on = (lambda c: c in VIBRATION_COLUMNS or (is_sensor_column(c)
+                                                   and c != T.DAQ_CLIPPED)) \
+            if t == T.VIBRATION.absolute else \
+            (lambda c: c in TRUTH_COLUMNS or c == T.DAQ_CLIPPED)
         if any(on(c) for c in channels) and t in available:
             wanted.append(t)
     parts: dict[str, list] = {c: [] for c in channels}

@@ -17,9 +17,10 @@ CHANNELS = VIBRATION_COLUMNS + TRUTH_COLUMNS
 
 
 def is_sensor_column(name: str) -> bool:
-    """A sensor chain's column (a housing channel, the tacho): a case that asks for one
-    runs the chain of its parameters file, and its vibration topic carries it."""
-    return name.startswith("housing_") or name == T.TACHO_COLUMN
+    """A sensor chain's column (a housing channel, the tacho on the vibration topic; the
+    DAQ's clipping flag on the ground truth): a case that asks for one runs the chain of
+    its parameters file."""
+    return name.startswith("housing_") or name in (T.TACHO_COLUMN, T.DAQ_CLIPPED)
 
 
 def canonical(obj: Any) -> str:

@@ -169,7 +169,7 @@ def _model(s: D.SpecChecker, pfile: Any, source: str,
     return _Model({g: values.get(g, {}) for g in ("geometry", "model", "sampling", "gears")},
                   values,
                   cfg.condition.describe(), cfg.params.sample_rate, specs,
-                  tuple(housing) + (T.TACHO_COLUMN,))
+                  tuple(housing) + (T.TACHO_COLUMN, T.DAQ_CLIPPED))
 
 
 def _base(s: D.SpecChecker, given: Any, model: _Model) -> tuple[dict, int | None]:

@@ -49,13 +49,15 @@ def _biquads(x: np.ndarray, sos: np.ndarray, zi: np.ndarray) -> None:
 
 @njit(cache=True, fastmath=True)
 def _daq_block(vt: np.ndarray, hist: np.ndarray, taps: np.ndarray, ss: int, range_v: float,
-               noise: np.ndarray, lsb: float, top: float, out: np.ndarray) -> int:
+               noise: np.ndarray, lsb: float, top: float, out: np.ndarray,
+               flags: np.ndarray) -> int:
     """The DAQ on ``vt`` (channels, substeps): clip at +-``range_v``, the FIR ``taps`` at
     the substep rate and decimation by ``ss`` (output s is sum_m taps[m] ext[s ss + m],
     ext the last L - 1 substeps ``hist`` (channels, L - 1; updated) then these), then
     ``noise`` (outputs, its channels: added to the first ones) and quantisation to
     ``lsb`` within [-top, top - 1] steps, into ``out`` (channels, outputs). Returns the
-    outputs with a clipped substep in their own sample interval [s ss, (s + 1) ss).
+    outputs with a clipped substep in their own sample interval [s ss, (s + 1) ss), and
+    marks each of them 1 in ``flags`` (outputs; 0 otherwise).
     Unsigned indices in the filter's loop: numba checks a signed index for wrapping
     round, and that check kept the loop from vectorising (4 x slower)."""
     n_ch, n_sub = vt.shape
@@ -76,6 +78,7 @@ def _daq_block(vt: np.ndarray, hist: np.ndarray, taps: np.ndarray, ss: int, rang
                     v = -range_v
                     flag = True
                 ext[c, n_h + j] = v
+        flags[g] = 1.0 if flag else 0.0
         if flag:
             clipped += 1
     n_taps = np.uint64(taps.shape[0])

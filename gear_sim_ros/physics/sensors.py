@@ -333,6 +333,8 @@ class SensorChain:
         self._tacho_state: np.ndarray | None = None
         self._pending = np.zeros((64, 2))        # (time in substeps, +-1)
         self.clipped_samples = 0
+        #: per output sample of the last block: 1 where the DAQ clipped a substep of it
+        self.last_clipped = np.zeros(0)
         self.n_channels = n_ch
         #: the background and the electrical tones (:mod:`.sources`; off by default)
         self.sources = SourceBank(params.background, params.tones, fs_sub, n_ch, params.seed)
@@ -431,8 +433,9 @@ class SensorChain:
         else:
             noise = _NO_NOISE
         out = np.empty((n_ch, n))
+        self.last_clipped = np.empty(n)
         clipped = _daq_block(vt, self._hist, self._taps, ss, daq.range_v, noise, daq.lsb_v,
-                             2.0 ** (daq.bits - 1), out)
+                             2.0 ** (daq.bits - 1), out, self.last_clipped)
         return out, clipped
 
     def process(self, forces: np.ndarray, pinion_turns: np.ndarray,
@@ -441,6 +444,7 @@ class SensorChain:
         (n * substeps,). Returns (n, channels + 1)."""
         n_ch = self.n_channels
         if forces.shape[0] == 0:                # no samples: nothing changes
+            self.last_clipped = np.zeros(0)
             return np.zeros((0, n_ch + 1))
         forces = np.ascontiguousarray(forces, dtype=float)
         self._start_housing(forces)

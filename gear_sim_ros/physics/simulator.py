@@ -53,6 +53,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_range
 from ..parameters import CONDITION, RPM, spec_by_field
+from ..topics import DAQ_CLIPPED
 from . import kernel as K
 from . import loadshare
 from .block import ACC_COLUMNS as ACC_COLUMNS
@@ -509,7 +510,9 @@ class GearboxSimulator:
         self._produce(acc, truth, forces)
         sensors = None
         if chain is not None and forces is not None:
-            sensors = chain.process(forces[:, :6], forces[:, 6], forces[:, 7])
+            # the channels, then the DAQ's clipping flag per sample (ground truth)
+            sensors = np.column_stack((chain.process(forces[:, :6], forces[:, 6],
+                                                     forces[:, 7]), chain.last_clipped))
         # ideal gears: a negative mesh force is outside the model (it does not model
         # separation); with deviations separation is modelled (contact_loss = 1)
         lost = np.flatnonzero(truth[:, 4] < 0.0)
@@ -522,7 +525,7 @@ class GearboxSimulator:
         if c.sensor_noise > 0:
             acc += self._rng.standard_normal((n, 6)) * c.sensor_noise
         block = SimBlock(self._index, p.sample_rate, acc, truth, c, sensors,
-                         () if chain is None else chain.columns)
+                         () if chain is None else chain.columns + (DAQ_CLIPPED,))
         self._index += n
         return block
 

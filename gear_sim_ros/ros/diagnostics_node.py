@@ -60,9 +60,12 @@ class DiagnosticsNode(Node):
         simulator in this process directly (lossless), not from DDS."""
         super().__init__(name, **kwargs)
         defaults, _ = read_parameters(None)
+        tacho = defaults["sensors"]["tacho"]
         own = {"teeth_pinion": int(defaults["geometry"]["teeth_pinion"]),
                "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
-               "speed_rpm": float(defaults["speed_rpm"])}
+               "speed_rpm": float(defaults["speed_rpm"]),
+               "tacho_pulses_per_rev": int(tacho["pulses_per_rev"]),
+               "tacho_shaft": str(tacho["shaft"])}
         declare(self, DIAGNOSTICS, own)
 
         g = lambda n: self.get_parameter(n).value  # noqa: E731
@@ -77,6 +80,8 @@ class DiagnosticsNode(Node):
                                  "columns of the vibration stream: " + ", ".join(ACC_CHANNELS)
                                  + ", or the sensor chain's housing_* channels")
         self.shaft_hz = float(g("speed_rpm")) / 60.0
+        self.tacho = (int(g("tacho_pulses_per_rev")), str(g("tacho_shaft"))) \
+            if g("angle_source") == "tacho" else None
         # the same checks as a live change, before anything runs (one line, exit 2)
         reason = self._check({n: g(n) for n in LIVE_CHECKED})
         if reason:
@@ -115,8 +120,10 @@ class DiagnosticsNode(Node):
         self.create_timer(1.0, self._stream_status, clock=self.steady)
         announce(self, f"analysing {', '.join(self.channels)} of {vib}"
                  + (" (handed over in this process)" if self.flow is None else "")
-                 + f": {g('window_s'):g} s {g('window')} windows every {g('hop_s'):g} s; "
-                 "indicators on gearbox/indicators and /diagnostics")
+                 + f": {g('window_s'):g} s {g('window')} windows every {g('hop_s'):g} s"
+                 + (f", the angle from the tacho ({self.tacho[0]} pulses per revolution of "
+                    f"the {self.tacho[1]})" if self.tacho else "")
+                 + "; indicators on gearbox/indicators and /diagnostics")
 
     def abandon(self) -> int:
         """Another node refused its input before anything ran: nothing to report."""
@@ -132,7 +139,7 @@ class DiagnosticsNode(Node):
     def _make_monitor(self, window_s: float, hop_s: float, win: str, n_h: int,
                       n_sb: int) -> WindowedMonitor:
         m = WindowedMonitor(self.gear, self.sample_rate, window_s, hop_s, self.channels, win,
-                            n_h, n_sb, shaft_hz=self.shaft_hz)
+                            n_h, n_sb, shaft_hz=self.shaft_hz, tacho=self.tacho)
         return m
 
     def _thresholds(self, names: Sequence[str], warn: Sequence[float],

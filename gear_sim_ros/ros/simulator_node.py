@@ -115,6 +115,8 @@ class SimulatorNode(Node):
         self.sensor_columns: tuple[str, ...] = () if chain is None else chain.columns
         self.vibration_columns = T.VIBRATION.columns + self.sensor_columns
         self.vibration_table = FloatTable(self.vibration_columns)
+        self.truth_columns = T.truth_columns(chain is not None)
+        self.truth_table = FloatTable(self.truth_columns)
         if chain is not None:
             self.get_logger().info(
                 "sensor chain: housing channels " + ", ".join(chain.columns[:-1])
@@ -404,10 +406,10 @@ class SimulatorNode(Node):
         self.pub_vib.publish(self.vibration_table.message(vib, t_ns, self.frame_id))
         self.flow.sent(t_ns)
         if self.publish_truth:
-            truth = TRUTH_TABLE.empty(b.n)
-            for k, name in enumerate(T.GROUND_TRUTH.columns):
+            truth = self.truth_table.empty(b.n)
+            for k, name in enumerate(self.truth_columns):
                 truth[:, k] = b.column(name)
-            self.pub_truth.publish(TRUTH_TABLE.message(truth, t_ns, self.frame_id))
+            self.pub_truth.publish(self.truth_table.message(truth, t_ns, self.frame_id))
         self.blocks += 1
 
     # --- diagnostics -------------------------------------------------------------
