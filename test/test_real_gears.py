@@ -356,7 +356,10 @@ def test_a_simulator_process_with_a_grade_publishes_its_gears(tmp_path):
                            cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
     try:
-        assert g.spin_until(lambda: len(got) == 2, timeout=120), sim.stderr
+        if not g.spin_until(lambda: len(got) == 2, timeout=120):
+            sim.kill()
+            raise AssertionError("no gear errors and condition within 120 s; the simulator "
+                                 "said: " + sim.communicate(timeout=30)[1][-3000:])
         out, err = sim.communicate(timeout=120)
     finally:
         if sim.poll() is None:

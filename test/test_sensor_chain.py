@@ -451,3 +451,16 @@ def test_a_bad_sensors_section_is_one_line_naming_the_value(tmp_path, body, word
         load_config(_user_file(tmp_path, body))
     msg = str(e.value)
     assert "\n" not in msg and all(w in msg for w in words), msg
+
+
+def test_warm_up_changes_nothing(cfg):
+    """GearboxSimulator.warm_up (a node calls it before its stream) compiles on copies:
+    the samples after it are bit for bit those without it, the random load, the sensor
+    noise and the chain's own draws included."""
+    cond = cfg.condition.with_(load_noise=0.2, sensor_noise=0.1)
+    a = GearboxSimulator(cfg.params, cond, sensors=SensorChainParams(), fast_path=False)
+    b = GearboxSimulator(cfg.params, cond, sensors=SensorChainParams(), fast_path=False)
+    a.warm_up()
+    x, y = a.advance(3000), b.advance(3000)
+    assert np.array_equal(x.acc, y.acc) and np.array_equal(x.truth, y.truth)
+    assert np.array_equal(x.sensors, y.sensors)

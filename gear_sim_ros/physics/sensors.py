@@ -339,6 +339,24 @@ class SensorChain:
         #: the background and the electrical tones (:mod:`.sources`; off by default)
         self.sources = SourceBank(params.background, params.tones, fs_sub, n_ch, params.seed)
 
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) the chain's kernels on a few substeps of
+        scratch arrays of the stream's types; the chain's state does not change."""
+        n_ch, ss = self.n_channels, self.substeps
+        n_sub = 4 * ss
+        forces = np.zeros((n_sub, 6))
+        sig = np.empty((n_ch + 1, n_sub))
+        _front(forces, self._phi_in, self._phi_out, self._mode_sos,
+               np.zeros((self._phi_in.shape[0], 2)), _NO_SOURCES, self._sensor_sos,
+               np.zeros((self._sensor_sos.shape[0], 2, n_ch)), self._gain, sig)
+        _tacho(np.zeros(n_sub), np.zeros(4), np.zeros_like(self._pending), self._jitter,
+               1.0, 0.5, 0.0, 0.0, 1.0, np.empty(n_sub))
+        daq = self.params.daq
+        _daq_block(np.zeros((n_ch + 1, n_sub)), np.zeros((n_ch + 1, self._taps.size - 1)),
+                   self._taps, ss, daq.range_v, np.zeros((n_sub // ss, n_ch)), daq.lsb_v,
+                   2.0 ** (daq.bits - 1), np.empty((n_ch + 1, n_sub // ss)),
+                   np.empty(n_sub // ss))
+
     @property
     def columns(self) -> tuple[str, ...]:
         """The output columns (:attr:`SensorChainParams.columns`)."""

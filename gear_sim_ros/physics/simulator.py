@@ -443,6 +443,21 @@ class GearboxSimulator:
                   self._taps, hist, acc, truth, self._noise.take(n), self._pairs,
                   self._moments, forces)
 
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) the integrator and the sensor chain now,
+        on copies: nothing of the simulator changes, its random streams included. A
+        node calls it before its stream starts, so the first block does not hold up
+        its executor (with ``settle_s: 0`` the first call would come in a timer)."""
+        p = self.params
+        n = 1
+        forces = np.empty((n * p.substeps, 8)) if self.sensor_chain is not None else None
+        K.advance(self._y.copy(), self._clock.copy(), n, p.substeps, p.step, self._P.copy(),
+                  self._karr, self._taps, self._hist.copy(), np.empty((n, 6)),
+                  np.empty((n, N_TRUTH)), np.zeros(n + 1) if self._noise.on else np.empty(0),
+                  self._pairs, self._moments, forces)
+        if self.sensor_chain is not None:
+            self.sensor_chain.warm_up()
+
     def _produce(self, acc: np.ndarray, truth: np.ndarray,
                  forces: np.ndarray | None = None) -> None:
         """Kernel output for the samples from ``self._index`` on (``forces``: the

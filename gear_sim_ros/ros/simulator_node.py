@@ -111,17 +111,8 @@ class SimulatorNode(Node):
         self.sim = GearboxSimulator(cfg.params, cfg.condition, seed=cfg.seed,
                                     fast_path=bool(self.get_parameter("fast_path").value),
                                     sensors=cfg.sensors)
-        chain = self.sim.sensor_chain
-        self.sensor_columns: tuple[str, ...] = () if chain is None else chain.columns
-        self.vibration_columns = T.VIBRATION.columns + self.sensor_columns
-        self.vibration_table = FloatTable(self.vibration_columns)
-        self.truth_columns = T.truth_columns(chain is not None)
-        self.truth_table = FloatTable(self.truth_columns)
-        if chain is not None:
-            self.get_logger().info(
-                "sensor chain: housing channels " + ", ".join(chain.columns[:-1])
-                + f" and a tacho of {chain.params.tacho.pulses_per_rev} pulses per "
-                f"revolution of the {chain.params.tacho.shaft} on gearbox/vibration")
+        self._stream_columns()
+        self.sim.warm_up()          # compiled now, not in the first block's timer callback
         self.stream = VibrationStream(self.sim, scenario.steps if scenario else ())
         self.fs = cfg.params.sample_rate
         self.frame_id = self.get_parameter("frame_id").value
@@ -173,6 +164,21 @@ class SimulatorNode(Node):
                "as fast as the consumers allow") + f"; friction {c['friction_model']}, tooth "
             f"{c['broken_tooth']} severity {c['severity']:g}, {c['speed_rpm']:g} rpm, "
             f"{c['load_torque_nm']:g} N m" + (f"; scenario {scenario_path}" if scenario else ""))
+
+    def _stream_columns(self) -> None:
+        """The two sample streams' columns: the registry's, and the sensor chain's after
+        them when it runs (its channels on the vibration, its clipping flag on the truth)."""
+        chain = self.sim.sensor_chain
+        self.sensor_columns: tuple[str, ...] = () if chain is None else chain.columns
+        self.vibration_columns = T.VIBRATION.columns + self.sensor_columns
+        self.vibration_table = FloatTable(self.vibration_columns)
+        self.truth_columns = T.truth_columns(chain is not None)
+        self.truth_table = FloatTable(self.truth_columns)
+        if chain is not None:
+            self.get_logger().info(
+                "sensor chain: housing channels " + ", ".join(chain.columns[:-1])
+                + f" and a tacho of {chain.params.tacho.pulses_per_rev} pulses per "
+                f"revolution of the {chain.params.tacho.shaft} on gearbox/vibration")
 
     def _declare_parameters(self) -> SimConfig:
         """Declare every parameter (the condition, the stream's, the model's), and the
