@@ -88,8 +88,10 @@ def parameters_reference() -> str:
     from gear_sim_ros.config import read_parameters
     defaults, _ = read_parameters(None)
     teeth = int(defaults["geometry"]["teeth_pinion"])
+    tacho = defaults["sensors"]["tacho"]
     diag = {"teeth_pinion": teeth, "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
-            "speed_rpm": defaults["speed_rpm"]}
+            "speed_rpm": defaults["speed_rpm"],
+            "tacho_pulses_per_rev": tacho["pulses_per_rev"], "tacho_shaft": tacho["shaft"]}
     parts = [
         ("Simulator: the operating condition", "Live: `ros2 param set /gear_simulator "
          "NAME VALUE`, a scenario step, or a dataset spec's grid or draw.",
@@ -98,6 +100,11 @@ def parameters_reference() -> str:
         ("Simulator: the model (read-only)", "The `geometry`, `model`, `sampling` and `gears` "
          "sections of `config/gear_sim.yaml`; every value there gives its source.",
          P.GEOMETRY + P.MODEL + P.SAMPLING + P.GEARS, defaults),
+        ("Simulator: the sensor chain (read-only)", "The `sensors` section of "
+         "`config/gear_sim.yaml`, nested there (`sensors: {housing: {...}, ...}`), dotted "
+         "in ROS; see [the sensor chain](../model/sensor-chain.md). The modes' frequencies "
+         "and the mounted resonance must also lie below 0.45 of the substep rate.",
+         P.SENSORS, defaults),
         ("Diagnostics (`gear_diagnostics`)", "", P.DIAGNOSTICS, diag),
         ("Recorder (`gear_recorder`)", "", P.RECORDER, {}),
         ("Example detector (`gear_detector`)", "", P.DETECTOR, {}),

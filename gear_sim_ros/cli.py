@@ -127,7 +127,8 @@ def _analyze_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="analysis_out", metavar="DIR",
                    help="folder for the plots and tables (default: %(default)s)")
     p.add_argument("--channel", default="pinion_y", help="channel of the spectrum, spectrogram "
-                   "and trend plots (default: %(default)s; the CSV holds all)")
+                   "and trend plots: a body's, or a housing_* channel the recording holds "
+                   "(default: %(default)s; the CSV holds all)")
     p.add_argument("--window-s", type=float, default=1.0, metavar="S",
                    help="window length, s; 0: automatic, whole turns of both shafts "
                         "(default: %(default)s; the diagnostics node's window_s)")

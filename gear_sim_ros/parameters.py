@@ -490,9 +490,10 @@ DIAGNOSTICS = (
               "stream's tacho column, as a test rig has it)", choices=ANGLE_SOURCES,
               read_only=True, default="exact"),
     ParamSpec("tacho_pulses_per_rev", int, "the tacho's pulses per revolution (default: the "
-              "simulator's sensors.tacho.pulses_per_rev)", 1, 1000, read_only=True),
-    ParamSpec("tacho_shaft", str, "the tacho's shaft: pinion | gear (default: the simulator's "
-              "sensors.tacho.shaft)", choices=TACHO_SHAFTS, read_only=True),
+              "shipped parameters file's sensors.tacho.pulses_per_rev; set it when the "
+              "simulator's tacho differs)", 1, 1000, read_only=True),
+    ParamSpec("tacho_shaft", str, "the tacho's shaft: pinion | gear (default: the shipped "
+              "parameters file's sensors.tacho.shaft)", choices=TACHO_SHAFTS, read_only=True),
 )
 #: the diagnostics' limits, for the plain analysis engine's own checks
 DIAGNOSTICS_BY_NAME = {s.name: s for s in DIAGNOSTICS}

@@ -33,7 +33,7 @@ bearing reaction forces the integrator writes at every substep
    not folded; then it is quantised to the ADC's resolution.
 4. **Tachometer** (:class:`Tacho`): N pulses per revolution of the chosen shaft
    (rising edges where the shaft's exact angle passes k/N of a turn), each edge
-   moved by a zero-mean Gaussian timing jitter (truncated at 4 sigma, drawn by edge
+   moved by a zero-mean Gaussian timing jitter (clipped at +-4 sigma, drawn by edge
    number, so it does not depend on how the stream is cut into blocks), through
    the same DAQ. A causal box over each substep and the jitter's 4 sigma allowance
    delay it (:attr:`SensorChain.tacho_delay`).
@@ -278,7 +278,7 @@ class SensorChainParams:
         self.tacho.validate(self.daq)
         self.background.validate()
         self.tones.validate()
-        check_range("sensors.seed", self.seed, 0, 2 ** 32 - 1, integer=True)
+        check_range("sensors.seed", self.seed, 0, 2 ** 31 - 1, integer=True)
 
 
 _NO_NOISE = np.zeros((0, 0))

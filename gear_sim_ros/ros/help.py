@@ -43,6 +43,7 @@ def node_help(name: str) -> str:
         DIAGNOSTICS,
         GEARS,
         RECORDER,
+        SENSORS,
         STREAM,
         condition_specs,
         help_lines,
@@ -75,12 +76,17 @@ def node_help(name: str) -> str:
         lines += help_lines(condition_specs(teeth) + STREAM, defaults)
         lines += ["", "the gear pair as manufactured (read-only; docs: real gears):"]
         lines += help_lines(GEARS, defaults)
+        lines += ["", "the sensor chain (read-only; docs: the sensor chain):"]
+        lines += help_lines(SENSORS, defaults)
         lines.append("  geometry.*, model.*, sampling.*: read-only model parameters, see "
                      f"{path}")
     elif name == "diagnostics":
+        tacho = defaults["sensors"]["tacho"]
         lines += help_lines(DIAGNOSTICS, {"teeth_pinion": teeth,
                                           "teeth_gear": int(defaults["geometry"]["teeth_gear"]),
-                                          "speed_rpm": defaults["speed_rpm"]})
+                                          "speed_rpm": defaults["speed_rpm"],
+                                          "tacho_pulses_per_rev": tacho["pulses_per_rev"],
+                                          "tacho_shaft": tacho["shaft"]})
     elif name == "detector":
         lines += help_lines(DETECTOR, {})
     else:
