@@ -375,7 +375,7 @@ def _run_bench(args: argparse.Namespace) -> int:
         bench.run_node_benchmark(seconds=5.0 if args.quick else 20.0)
         from .apps.bench_sensors import run_pipeline_sensor_cost
         run_pipeline_sensor_cost(seconds=5.0 if args.quick else 20.0,
-                                 rounds=1 if args.quick else 2)
+                                 rounds=1 if args.quick else 5)
     if args.what in ("recording", "all"):
         bench.run_recording_benchmark(seconds=30.0 if args.quick else 600.0)
     if args.what in ("overload", "all"):

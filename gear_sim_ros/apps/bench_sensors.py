@@ -5,8 +5,10 @@ The README's pipeline command (simulator, diagnostics and recorder in one proces
 demo scenario, recording to MCAP) runs for ``seconds`` of stream, alternately with the
 shipped chain and with ``-p sensors.enabled:=false``, ``rounds`` times each; each run's
 process CPU share is the simulator's own summary line (the whole process: the three
-nodes share it), and the best of each setting is compared, since a shared machine only
-ever adds time.
+nodes share it). Two estimates are printed: the best of each setting (a shared
+machine only ever adds time) and the median over the rounds of each round's ratio (its
+two runs are neighbours in time, so the machine's drift between rounds cancels); the
+target is judged by the median.
 """
 
 from __future__ import annotations
@@ -48,16 +50,26 @@ def run_pipeline_sensor_cost(seconds: float = 20.0, rounds: int = 2) -> float:
     print(f"pipeline (README command, demo scenario) at real_time_factor 1, {seconds:g} s, "
           f"with the sensor chain and without, {rounds} interleaved runs each:")
     best = {True: float("inf"), False: float("inf")}
+    pairs = []
     with tempfile.TemporaryDirectory(prefix="gear_sim_bench_") as folder:
         for _ in range(rounds):
+            cpu = {}
             for chain in (True, False):
                 out = _pipeline_cpu(seconds, chain, folder)
                 print(f"  {'with' if chain else 'without':7s} the chain: process CPU "
                       f"{out['cpu'] * 100:5.1f} % of one core, {out['rtf']:.2f} x real time, "
                       f"{out.get('gaps', 0):g} gap(s)", flush=True)
                 best[chain] = min(best[chain], out["cpu"])
+                cpu[chain] = out["cpu"]
+            pairs.append(cpu[True] / cpu[False] - 1.0)
     more = best[True] / best[False] - 1.0
-    print(f"  sensor chain: {more * 100:+.1f} % pipeline CPU (best {best[True] * 100:.1f} % "
-          f"against {best[False] * 100:.1f} %; target <= {TARGET * 100:.0f} % -> "
-          f"{'met' if more <= TARGET else 'NOT met'})")
-    return more
+    # each round's two runs are neighbours in time: their ratio does not see the drift
+    # of a shared machine between rounds, which moved single runs by 3 % of a core
+    median = sorted(pairs)[len(pairs) // 2] if len(pairs) % 2 else \
+        0.5 * sum(sorted(pairs)[len(pairs) // 2 - 1:len(pairs) // 2 + 1])
+    print(f"  sensor chain: {more * 100:+.1f} % pipeline CPU, best against best "
+          f"({best[True] * 100:.1f} % against {best[False] * 100:.1f} %); per round "
+          + ", ".join(f"{p * 100:+.0f} %" for p in pairs)
+          + f", median {median * 100:+.1f} % (target <= {TARGET * 100:.0f} % -> "
+          f"{'met' if median <= TARGET else 'NOT met'} by the median)")
+    return median
