@@ -204,12 +204,14 @@ def test_tacho_edges_follow_the_exact_angle_within_the_jitter(cfg):
     assert abs(std / 4e-6 - 1) < 0.15 and abs(mean) < 4e-6 * 3 / math.sqrt(400), spread
 
 
-def test_the_fast_path_replays_the_chain_as_rk4_gives_it(cfg):
+@pytest.mark.parametrize("shaft", ["pinion", "gear"])
+def test_the_fast_path_replays_the_chain_as_rk4_gives_it(cfg, shaft):
     """At a constant operating point the fast path replays the bearing forces with the
     rest, so the chain's channels equal RK4's throughout to the ADC's step (the replayed
     orbit differs from RK4 by its stated change, ~1e-9; noise and jitter are the same
-    draws)."""
-    p = SensorChainParams()
+    draws). A tacho on the gear needs the gear's turns moved on by each replayed
+    period's share of a revolution."""
+    p = SensorChainParams(tacho=Tacho(shaft=shaft))
     n = int(FS * 3)
     fast = GearboxSimulator(cfg.params, cfg.condition, sensors=p)
     a = SimBlock_concat([fast.advance(int(FS / 2)) for _ in range(6)])

@@ -334,8 +334,11 @@ def run_node_benchmark(seconds: float = 20.0) -> None:
           f" -> {'met' if share < 0.25 else 'NOT met'}")
     print(f"  bare integration, paced    : {bare * 100:6.1f} % of one core  (tight loop: "
           f"{bare_tight * 100:.1f} %)")
-    print(f"  ratio node / bare (paced)  : {share / bare:6.2f}  (target <= 2 -> "
-          f"{'met' if share / bare <= 2 else 'NOT met'}; against the tight loop "
+    # the ratio was a target (<= 2) while the integration cost 5-8 % of a core; the fast
+    # path's replay now costs about 2 %, so the node's fixed cost per block (messages,
+    # DDS, executor) makes any ratio large: the node is judged by its own share
+    print(f"  ratio node / bare (paced)  : {share / bare:6.2f}  (no target since the fast "
+          f"path's replay made the integration nearly free; against the tight loop "
           f"{share / bare_tight:.2f})")
     print(f"  beyond the integration     : {(share - bare) / per_s * 1e6:6.0f} us per block "
           "(messages, DDS, executor)")

@@ -23,7 +23,7 @@ from ..physics.sensors import (
     SensorChainParams,
     Tacho,
 )
-from ..physics.sources import Background, ElectricalTones
+from ..physics.sources import Background, ElectricalTones, check_sensor
 from .errors import ConfigError
 
 PREFIX = "sensors."
@@ -53,14 +53,10 @@ def check_keys(section: object, path: object) -> dict:
 
 
 def _floats(name: str, value: Any) -> tuple[float, ...]:
+    """A list parameter's numbers, each checked against the table's range."""
     if not isinstance(value, (list, tuple)):
         raise ParameterError(PREFIX + name, value, "a list of numbers is needed")
-    out = []
-    for k, v in enumerate(value):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ParameterError(f"{PREFIX}{name}[{k}]", v, "a number is needed")
-        out.append(float(v))
-    return tuple(out)
+    return tuple(check_sensor(PREFIX + name, v, k) for k, v in enumerate(value))
 
 
 def _without_trailing_zeros(values: tuple[float, ...]) -> tuple[float, ...]:

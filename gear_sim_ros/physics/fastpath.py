@@ -175,22 +175,27 @@ class Orbit:
              forces: np.ndarray | None = None) -> None:
         """Samples ``index ..`` of the steady state into ``acc`` and ``truth`` (and their
         substep rows into ``forces``, if given and kept)."""
-        n = acc.shape[0]
-        rel = index - self.start.index + np.arange(n, dtype=np.int64)
-        k = rel % self.period
-        j = rel // self.period
-        acc[:] = self.acc[k]
-        truth[:] = self.truth[k]
-        # the recorded period is the one before start.index, so the gear has turned
-        # gear_step revolutions more by the first replayed period, and so on
-        shift = np.mod((j + 1) * self.gear_step, 1.0) * (2.0 * math.pi)
-        truth[:, 1] = np.mod(self.truth[k, 1] + shift, 2.0 * math.pi)
-        if forces is not None and self.forces is not None:
-            ss = self.forces.shape[0] // self.period
-            rows = (k[:, None] * ss + np.arange(ss)[None, :]).ravel()
-            forces[:] = self.forces[rows]
-            # the gear's turns: the same shift (the chain reads turns modulo whole ones)
-            forces[:, 7] += np.repeat(np.mod((j + 1) * self.gear_step, 1.0), ss)
+        n, p = acc.shape[0], self.period
+        ss = 0 if forces is None or self.forces is None else self.forces.shape[0] // p
+        done = 0
+        while done < n:                         # one run of whole period samples at a time
+            rel = index - self.start.index + done
+            k, j = rel % p, rel // p
+            m = min(n - done, p - k)
+            acc[done:done + m] = self.acc[k:k + m]
+            truth[done:done + m] = self.truth[k:k + m]
+            # the recorded period is the one before start.index, so the gear has turned
+            # gear_step revolutions more by the first replayed period, and so on
+            turned = np.mod(np.float64((j + 1) * self.gear_step), 1.0)
+            truth[done:done + m, 1] = np.mod(self.truth[k:k + m, 1] + turned * (2.0 * math.pi),
+                                             2.0 * math.pi)
+            if ss:
+                assert forces is not None and self.forces is not None
+                rows = forces[done * ss:(done + m) * ss]
+                rows[:] = self.forces[k * ss:(k + m) * ss]
+                # the gear's turns: the same shift (the chain reads turns modulo whole ones)
+                rows[:, 7] += turned
+            done += m
 
     def where(self, index: int) -> tuple[int, float]:
         """(samples into the current period, gear revolutions to add to the clock)."""

@@ -13,20 +13,35 @@ from numba import njit
 @njit(cache=True, fastmath=True)
 def _modal(forces: np.ndarray, phi_in: np.ndarray, phi_out: np.ndarray, sos: np.ndarray,
            zi: np.ndarray, out: np.ndarray) -> None:
-    """The housing at the substep rate: per mode the modal force, one biquad (direct
-    form II transposed, as scipy's sosfilt; state ``zi`` (modes, 2), updated) and its
-    share of each channel's acceleration, added into ``out`` (channels, rows)."""
+    """The housing at the substep rate: per mode the modal force from the first six
+    columns of ``forces`` (rows, >= 6), one biquad (direct form II transposed, as scipy's
+    sosfilt; state ``zi`` (modes, 2), updated) and its share of each channel's
+    acceleration, added into ``out`` (channels, rows). In three passes (the modal
+    forces, the modes side by side, the channels): the modes' recursions overlap, and
+    the other two vectorise."""
     n_modes, n_ch = phi_out.shape
-    for r in range(np.uint64(forces.shape[0])):
-        for m in range(np.uint64(n_modes)):
-            p = 0.0
+    n = np.uint64(forces.shape[0])
+    p = np.empty((n_modes, forces.shape[0]))
+    for m in range(np.uint64(n_modes)):
+        for r in range(n):
+            a = 0.0
             for i in range(np.uint64(6)):
-                p += phi_in[m, i] * forces[r, i]
-            y = sos[m, 0] * p + zi[m, 0]
-            zi[m, 0] = sos[m, 1] * p - sos[m, 4] * y + zi[m, 1]
-            zi[m, 1] = sos[m, 2] * p - sos[m, 5] * y
-            for j in range(np.uint64(n_ch)):
-                out[j, r] += phi_out[m, j] * y
+                a += phi_in[m, i] * forces[r, i]
+            p[m, r] = a
+    z = zi.copy()
+    for r in range(n):
+        for m in range(np.uint64(n_modes)):
+            pv = p[m, r]
+            y = sos[m, 0] * pv + z[m, 0]
+            z[m, 0] = sos[m, 1] * pv - sos[m, 4] * y + z[m, 1]
+            z[m, 1] = sos[m, 2] * pv - sos[m, 5] * y
+            p[m, r] = y
+    zi[:, :] = z
+    for j in range(np.uint64(n_ch)):
+        for m in range(np.uint64(n_modes)):
+            c = phi_out[m, j]
+            for r in range(n):
+                out[j, r] += c * p[m, r]
 
 
 @njit(cache=True, fastmath=False)
@@ -49,20 +64,21 @@ def _biquads(x: np.ndarray, sos: np.ndarray, zi: np.ndarray) -> None:
 
 @njit(cache=True, fastmath=True)
 def _daq_block(vt: np.ndarray, hist: np.ndarray, taps: np.ndarray, ss: int, range_v: float,
-               noise: np.ndarray, lsb: float, top: float, out: np.ndarray,
-               flags: np.ndarray) -> int:
+               noise: np.ndarray, lsb: float, top: float, divisor: np.ndarray,
+               out: np.ndarray) -> int:
     """The DAQ on ``vt`` (channels, substeps): clip at +-``range_v``, the FIR ``taps`` at
     the substep rate and decimation by ``ss`` (output s is sum_m taps[m] ext[s ss + m],
     ext the last L - 1 substeps ``hist`` (channels, L - 1; updated) then these), then
-    ``noise`` (outputs, its channels: added to the first ones) and quantisation to
-    ``lsb`` within [-top, top - 1] steps, into ``out`` (channels, outputs). Returns the
-    outputs with a clipped substep in their own sample interval [s ss, (s + 1) ss), and
-    marks each of them 1 in ``flags`` (outputs; 0 otherwise).
+    ``noise`` (outputs, its channels: added to the first ones), quantisation to ``lsb``
+    within [-top, top - 1] steps and division by ``divisor`` (channels: the reading's
+    scale), into ``out`` (outputs, channels + 1; row by row, as a block's columns).
+    Column ``channels`` is the clipping flag: 1 for an output with a clipped substep in
+    its own sample interval [s ss, (s + 1) ss), 0 otherwise. Returns how many have one.
     Unsigned indices in the filter's loop: numba checks a signed index for wrapping
     round, and that check kept the loop from vectorising (4 x slower)."""
     n_ch, n_sub = vt.shape
     n_h = hist.shape[1]
-    n_out = out.shape[1]
+    n_out = out.shape[0]
     ext = np.empty((n_ch, n_h + n_sub))
     ext[:, :n_h] = hist
     clipped = 0
@@ -78,13 +94,14 @@ def _daq_block(vt: np.ndarray, hist: np.ndarray, taps: np.ndarray, ss: int, rang
                     v = -range_v
                     flag = True
                 ext[c, n_h + j] = v
-        flags[g] = 1.0 if flag else 0.0
+        out[g, n_ch] = 1.0 if flag else 0.0
         if flag:
             clipped += 1
     n_taps = np.uint64(taps.shape[0])
     n_noise = noise.shape[1] if noise.shape[0] > 0 else 0
     for c in range(n_ch):
         row = ext[c]
+        d = divisor[c]
         for s in range(n_out):
             base = np.uint64(s * ss)
             a = 0.0
@@ -97,7 +114,7 @@ def _daq_block(vt: np.ndarray, hist: np.ndarray, taps: np.ndarray, ss: int, rang
                 q = top - 1.0
             elif q < -top:
                 q = -top
-            out[c, s] = q * lsb
+            out[s, c] = q * lsb / d
     hist[:, :] = ext[:, n_sub:]
     return clipped
 
@@ -141,6 +158,7 @@ def _tacho(turns: np.ndarray, state: np.ndarray, pending: np.ndarray, jitter: np
     n_pend = int(state[3])
     n_jit = jitter.shape[0]
     t_prev = c_prev / pulses
+    floors = np.array([math.floor(c_prev), math.floor(c_prev - duty)])
     for r in range(turns.shape[0]):
         k += 1.0
         d = turns[r] - (t_prev - math.floor(t_prev))
@@ -149,8 +167,9 @@ def _tacho(turns: np.ndarray, state: np.ndarray, pending: np.ndarray, jitter: np
         c = t_now * pulses
         for e in range(2):
             off = 0.0 if e == 0 else duty
-            a = math.floor(c_prev - off)
+            a = floors[e]                            # math.floor(c_prev - off)
             b = math.floor(c - off)
+            floors[e] = b
             if a != b:
                 top = a if a > b else b
                 frac = (top + off - c_prev) / (c - c_prev)
@@ -187,3 +206,24 @@ def _tacho(turns: np.ndarray, state: np.ndarray, pending: np.ndarray, jitter: np
     state[1] = lev
     state[2] = k
     state[3] = n_pend
+
+
+@njit(cache=True, fastmath=True)
+def _chain(forces: np.ndarray, tacho_column: int, phi_in: np.ndarray, phi_out: np.ndarray,
+           mode_sos: np.ndarray, mode_zi: np.ndarray, src: np.ndarray, sens_sos: np.ndarray,
+           sens_zi: np.ndarray, gain: np.ndarray, tacho_state: np.ndarray,
+           pending: np.ndarray, jitter: np.ndarray, tacho_args: np.ndarray,
+           hist: np.ndarray, taps: np.ndarray, ss: int, range_v: float, noise: np.ndarray,
+           lsb: float, top: float, divisor: np.ndarray, out: np.ndarray) -> int:
+    """One block of the whole chain in one compiled call: ``forces`` the integrator's
+    substep rows (the six bearing forces, then the pinion's and the gear's turns),
+    the sensors' front (:func:`_front`), the tacho (:func:`_tacho` on column
+    ``tacho_column``; ``tacho_args``: pulses, duty, sigma, shift, level) and the DAQ
+    (:func:`_daq_block`) into ``out`` (outputs, channels + 2: the housing channels, the
+    tacho, the clipping flag). Returns the outputs with a clipped substep."""
+    n_ch = phi_out.shape[1]
+    sig = np.empty((n_ch + 1, forces.shape[0]))
+    _front(forces, phi_in, phi_out, mode_sos, mode_zi, src, sens_sos, sens_zi, gain, sig)
+    _tacho(forces[:, tacho_column], tacho_state, pending, jitter, tacho_args[0],
+           tacho_args[1], tacho_args[2], tacho_args[3], tacho_args[4], sig[n_ch])
+    return _daq_block(sig, hist, taps, ss, range_v, noise, lsb, top, divisor, out)

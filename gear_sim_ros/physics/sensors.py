@@ -54,9 +54,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.signal import sosfilt_zi
 
-from ..errors import ParameterError, check_range
-from .sensor_kernels import _biquads, _daq_block, _front, _modal, _tacho
-from .sources import Background, ElectricalTones, SourceBank
+from ..errors import ParameterError
+from .sensor_kernels import _biquads, _chain, _daq_block, _front, _modal, _tacho
+from .sources import Background, ElectricalTones, SourceBank, check_sensor
 from .sources import G as G  # re-exported: the chain's constants and sources
 
 #: the bearing force columns, in the kernel's order (pinion x, y, z; gear x, y, z)
@@ -137,9 +137,9 @@ class Housing:
         n_ch = len(self.channels)
         key = "sensors.housing."
         for m, mode in enumerate(self.modes):
-            check_range(f"{key}mode_frequencies_hz[{m}]", mode.frequency_hz, 1.0,
-                        0.45 * sample_rate_sub)
-            check_range(f"{key}mode_damping[{m}]", mode.damping, 1e-4, 0.5)
+            check_sensor(f"{key}mode_frequencies_hz", mode.frequency_hz, m,
+                         0.45 * sample_rate_sub)
+            check_sensor(f"{key}mode_damping", mode.damping, m)
             if len(mode.at_bearings) != 6:
                 raise ParameterError(f"{key}mode_shapes_bearings (mode {m})",
                                      list(mode.at_bearings),
@@ -149,9 +149,9 @@ class Housing:
                                      list(mode.at_sensors),
                                      f"{n_ch} values per mode, one per channel")
             for i, v in enumerate(mode.at_bearings):
-                check_range(f"{key}mode_shapes_bearings[{6 * m + i}]", v, -100.0, 100.0)
+                check_sensor(f"{key}mode_shapes_bearings", v, 6 * m + i)
             for i, v in enumerate(mode.at_sensors):
-                check_range(f"{key}mode_shapes_sensors[{n_ch * m + i}]", v, -100.0, 100.0)
+                check_sensor(f"{key}mode_shapes_sensors", v, n_ch * m + i)
 
     def accelerance(self, f_hz: np.ndarray) -> np.ndarray:
         """The closed form: housing acceleration per bearing force [(m/s^2)/N],
@@ -198,16 +198,13 @@ class Accelerometer:
 
     def validate(self, sample_rate_sub: float) -> None:
         """Raise :class:`ParameterError` naming the first bad value."""
-        check_range("sensors.accelerometer.sensitivity_mv_per_g", self.sensitivity_mv_per_g,
-                    0.1, 10000.0)
-        check_range("sensors.accelerometer.sensitivity_tolerance",
-                    self.sensitivity_tolerance, 0.0, 0.5)
-        check_range("sensors.accelerometer.resonance_hz", self.resonance_hz, 100.0,
-                    0.45 * sample_rate_sub)
-        check_range("sensors.accelerometer.resonance_q", self.resonance_q, 0.5, 1000.0)
-        check_range("sensors.accelerometer.highpass_hz", self.highpass_hz, 0.01, 100.0)
-        check_range("sensors.accelerometer.noise_ug_per_rthz", self.noise_ug_per_rthz,
-                    0.0, 1e5)
+        a = "sensors.accelerometer."
+        check_sensor(a + "sensitivity_mv_per_g", self.sensitivity_mv_per_g)
+        check_sensor(a + "sensitivity_tolerance", self.sensitivity_tolerance)
+        check_sensor(a + "resonance_hz", self.resonance_hz, high=0.45 * sample_rate_sub)
+        check_sensor(a + "resonance_q", self.resonance_q)
+        check_sensor(a + "highpass_hz", self.highpass_hz)
+        check_sensor(a + "noise_ug_per_rthz", self.noise_ug_per_rthz)
 
 
 @dataclass(frozen=True)
@@ -220,8 +217,8 @@ class Daq:
 
     def validate(self) -> None:
         """Raise :class:`ParameterError` naming the first bad value."""
-        check_range("sensors.daq.range_v", self.range_v, 0.01, 100.0)
-        check_range("sensors.daq.bits", self.bits, 4, 32, integer=True)
+        check_sensor("sensors.daq.range_v", self.range_v)
+        check_sensor("sensors.daq.bits", self.bits)
 
     @property
     def lsb_v(self) -> float:
@@ -246,11 +243,10 @@ class Tacho:
         the DAQ's range with a 20 % margin for the filter's overshoot)."""
         if self.shaft not in SHAFTS:
             raise ParameterError("sensors.tacho.shaft", self.shaft, "pinion or gear")
-        check_range("sensors.tacho.pulses_per_rev", self.pulses_per_rev, 1, 1000,
-                    integer=True)
-        check_range("sensors.tacho.duty", self.duty, 0.05, 0.95)
-        check_range("sensors.tacho.jitter_us", self.jitter_us, 0.0, 100.0)
-        check_range("sensors.tacho.level_v", self.level_v, 0.1, daq.range_v / 1.2)
+        check_sensor("sensors.tacho.pulses_per_rev", self.pulses_per_rev)
+        check_sensor("sensors.tacho.duty", self.duty)
+        check_sensor("sensors.tacho.jitter_us", self.jitter_us)
+        check_sensor("sensors.tacho.level_v", self.level_v, high=daq.range_v / 1.2)
 
 
 @dataclass(frozen=True)
@@ -278,7 +274,7 @@ class SensorChainParams:
         self.tacho.validate(self.daq)
         self.background.validate()
         self.tones.validate()
-        check_range("sensors.seed", self.seed, 0, 2 ** 31 - 1, integer=True)
+        check_sensor("sensors.seed", self.seed)
 
 
 _NO_NOISE = np.zeros((0, 0))
@@ -329,6 +325,9 @@ class SensorChain:
         self._hist: np.ndarray | None = None
         #: each sensor's actual gain, V per m/s^2
         self._gain = self._v_per_ms2 * (1.0 + self.sensitivity_error)
+        #: the DAQ's output per channel divided by these: read with the nominal
+        #: sensitivity (m/s^2), the tacho in volts
+        self._divisor = np.append(np.full(n_ch, self._v_per_ms2), 1.0)
         # tacho: (the last turn count, the level, substeps so far, pending edges)
         self._tacho_state: np.ndarray | None = None
         self._pending = np.zeros((64, 2))        # (time in substeps, +-1)
@@ -344,18 +343,14 @@ class SensorChain:
         scratch arrays of the stream's types; the chain's state does not change."""
         n_ch, ss = self.n_channels, self.substeps
         n_sub = 4 * ss
-        forces = np.zeros((n_sub, 6))
-        sig = np.empty((n_ch + 1, n_sub))
-        _front(forces, self._phi_in, self._phi_out, self._mode_sos,
-               np.zeros((self._phi_in.shape[0], 2)), _NO_SOURCES, self._sensor_sos,
-               np.zeros((self._sensor_sos.shape[0], 2, n_ch)), self._gain, sig)
-        _tacho(np.zeros(n_sub), np.zeros(4), np.zeros_like(self._pending), self._jitter,
-               1.0, 0.5, 0.0, 0.0, 1.0, np.empty(n_sub))
         daq = self.params.daq
-        _daq_block(np.zeros((n_ch + 1, n_sub)), np.zeros((n_ch + 1, self._taps.size - 1)),
-                   self._taps, ss, daq.range_v, np.zeros((n_sub // ss, n_ch)), daq.lsb_v,
-                   2.0 ** (daq.bits - 1), np.empty((n_ch + 1, n_sub // ss)),
-                   np.empty(n_sub // ss))
+        _chain(np.zeros((n_sub, 8)), 6, self._phi_in, self._phi_out, self._mode_sos,
+               np.zeros((self._phi_in.shape[0], 2)), _NO_SOURCES, self._sensor_sos,
+               np.zeros((self._sensor_sos.shape[0], 2, n_ch)), self._gain, np.zeros(4),
+               np.zeros_like(self._pending), self._jitter, np.array([1.0, 0.5, 0.0, 0.0, 1.0]),
+               np.zeros((n_ch + 1, self._taps.size - 1)), self._taps, ss, daq.range_v,
+               np.zeros((n_sub // ss, n_ch)), daq.lsb_v, 2.0 ** (daq.bits - 1),
+               self._divisor, np.empty((n_sub // ss, n_ch + 2)))
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -414,77 +409,116 @@ class SensorChain:
         _biquads(v, self._sensor_sos, self._sensor_zi)
         v *= self._gain[:, None]
 
+    def _start_tacho(self, turns0: float) -> np.ndarray:
+        """The tacho's state at its first substep (the level the angle gives), and its
+        kernel's arguments (pulses, duty, sigma and shift in substeps, level)."""
+        t = self.params.tacho
+        if self._tacho_state is None:
+            c0 = float(turns0) * t.pulses_per_rev
+            high = (c0 - math.floor(c0)) < t.duty
+            self._tacho_state = np.array([c0, t.level_v if high else 0.0, -1.0, 0.0])
+        sigma = t.jitter_us * 1e-6 * self.sample_rate * self.substeps      # in substeps
+        return np.array([float(t.pulses_per_rev), t.duty, sigma, _JITTER_CLIP * sigma,
+                         t.level_v])
+
     def tacho_signal(self, turns: np.ndarray) -> np.ndarray:
         """The tacho's level [V] at the substep rate: the mean over each substep's
         interval (k - 1, k] of the jittered pulse train; ``turns`` the shaft's exact
         angle in turns at the substeps (wrapped or not)."""
-        t = self.params.tacho
-        if self._tacho_state is None:
-            c0 = float(turns[0]) * t.pulses_per_rev
-            high = (c0 - math.floor(c0)) < t.duty
-            self._tacho_state = np.array([c0, t.level_v if high else 0.0, -1.0, 0.0])
-        sigma = t.jitter_us * 1e-6 * self.sample_rate * self.substeps      # in substeps
+        args = self._start_tacho(turns[0])
+        assert self._tacho_state is not None
         out = np.empty(turns.shape[0])
         _tacho(np.ascontiguousarray(turns, dtype=float), self._tacho_state, self._pending,
-               self._jitter, float(t.pulses_per_rev), t.duty, sigma, _JITTER_CLIP * sigma,
-               t.level_v, out)
+               self._jitter, args[0], args[1], args[2], args[3], args[4], out)
         return out
 
     def daq(self, v: np.ndarray, noise_channels: int = 0) -> tuple[np.ndarray, int]:
         """Clip at the range (substep rate), anti-alias filter, decimate, add the sensors'
         noise floor to the first ``noise_channels`` columns, quantise. Returns the output
-        [V] and the output samples with a clipped substep."""
-        out, clipped = self._daq_t(np.ascontiguousarray(v.T), noise_channels)
-        return out.T.copy(), clipped
+        [V] and the output samples with a clipped substep (each marked in
+        :attr:`last_clipped`)."""
+        vt = np.ascontiguousarray(v.T, dtype=float)
+        n_ch = vt.shape[0]
+        out = np.empty((vt.shape[1] // self.substeps, n_ch + 1))
+        self._start_daq(vt[:, 0])
+        assert self._hist is not None
+        clipped = _daq_block(vt, self._hist, self._taps, self.substeps, self.params.daq.range_v,
+                             self._noise(out.shape[0], noise_channels), self.params.daq.lsb_v,
+                             2.0 ** (self.params.daq.bits - 1), np.ones(n_ch), out)
+        self.last_clipped = out[:, n_ch].copy()
+        return out[:, :n_ch].copy(), clipped
 
-    def _daq_t(self, vt: np.ndarray, noise_channels: int) -> tuple[np.ndarray, int]:
-        """:meth:`daq` on ``vt`` (channels, substeps); returns (channels, samples)."""
-        daq, ss = self.params.daq, self.substeps
-        n_ch, n_sub = vt.shape
-        n = n_sub // ss
+    def _start_daq(self, v0: np.ndarray) -> None:
+        """The DAQ's filter as if its first input ``v0`` (channels,) had always been there."""
         if self._hist is None:
-            # the filter starts as if the first value had always been there
-            self._hist = np.repeat(np.clip(vt[:, :1], -daq.range_v, daq.range_v),
+            r = self.params.daq.range_v
+            self._hist = np.repeat(np.clip(np.asarray(v0, dtype=float)[:, None], -r, r),
                                    self._taps.size - 1, axis=1)
-        if noise_channels and self._noise_v > 0:
-            noise = self._noise_rng.standard_normal((n, noise_channels)) * self._noise_v
-        else:
-            noise = _NO_NOISE
-        out = np.empty((n_ch, n))
-        self.last_clipped = np.empty(n)
-        clipped = _daq_block(vt, self._hist, self._taps, ss, daq.range_v, noise, daq.lsb_v,
-                             2.0 ** (daq.bits - 1), out, self.last_clipped)
-        return out, clipped
+
+    def _noise(self, n: int, channels: int) -> np.ndarray:
+        """The sensors' noise floor [V] for ``n`` outputs of the first ``channels``."""
+        if channels and self._noise_v > 0:
+            return self._noise_rng.standard_normal((n, channels)) * self._noise_v
+        return _NO_NOISE
 
     def process(self, forces: np.ndarray, pinion_turns: np.ndarray,
                 gear_turns: np.ndarray) -> np.ndarray:
         """One block: ``forces`` (n * substeps, 6) [N], the shafts' turn fractions
-        (n * substeps,). Returns (n, channels + 1)."""
+        (n * substeps,). Returns (n, channels + 1) (:meth:`process_rows`)."""
+        rows = np.empty((forces.shape[0], 8))
+        rows[:, :6] = forces
+        rows[:, 6] = pinion_turns
+        rows[:, 7] = gear_turns
+        out = self.process_rows(rows)
+        self.last_clipped = out[:, -1].copy()
+        return out[:, :-1].copy()
+
+    def process_rows(self, rows: np.ndarray) -> np.ndarray:
+        """One block from the integrator's substep rows ``rows`` (n * substeps, 8: the
+        six bearing forces [N], the pinion's and the gear's turns). Returns (n,
+        channels + 2): the housing channels [m/s^2] as read with the nominal
+        sensitivity, the tacho [V], and the clipping flag (1 where the DAQ clipped a
+        substep of the sample; also :attr:`last_clipped`)."""
         n_ch = self.n_channels
-        if forces.shape[0] == 0:                # no samples: nothing changes
+        n_sub = rows.shape[0]
+        out = np.empty((n_sub // self.substeps, n_ch + 2))
+        if n_sub == 0:                          # no samples: nothing changes
             self.last_clipped = np.zeros(0)
-            return np.zeros((0, n_ch + 1))
-        forces = np.ascontiguousarray(forces, dtype=float)
-        self._start_housing(forces)
+            return out
+        rows = np.ascontiguousarray(rows, dtype=float)
+        self._start_housing(rows[:, :6])
         assert self._mode_zi is not None
         src = _NO_SOURCES
         if self.sources.active:
-            src = np.zeros((n_ch, forces.shape[0]))
-            self.sources.add_into(src, pinion_turns)
+            src = np.zeros((n_ch, n_sub))
+            self.sources.add_into(src, rows[:, 6])
         if self._sensor_zi is None:
             # the sensors' first input: the housing's first value (on a copy of its
             # state) and the sources'
             first = np.zeros((n_ch, 1))
-            _modal(forces[:1], self._phi_in, self._phi_out, self._mode_sos,
+            _modal(rows[:1, :6], self._phi_in, self._phi_out, self._mode_sos,
                    self._mode_zi.copy(), first)
             self._start_sensors(first[:, 0] + (src[:, 0] if src.size else 0.0))
         assert self._sensor_zi is not None
-        sig = np.empty((n_ch + 1, forces.shape[0]))
-        _front(forces, self._phi_in, self._phi_out, self._mode_sos, self._mode_zi, src,
-               self._sensor_sos, self._sensor_zi, self._gain, sig)
-        turns = pinion_turns if self.params.tacho.shaft == "pinion" else gear_turns
-        sig[n_ch] = self.tacho_signal(turns)
-        out, clipped = self._daq_t(sig, n_ch)
+        col = 6 if self.params.tacho.shaft == "pinion" else 7
+        args = self._start_tacho(rows[0, col])
+        if self._hist is None:
+            # the DAQ's first input: the sensors' and the tacho's first values (on copies)
+            sig = np.empty((n_ch + 1, self.substeps))
+            _front(rows[:self.substeps], self._phi_in, self._phi_out, self._mode_sos,
+                   self._mode_zi.copy(), src[:, :self.substeps], self._sensor_sos,
+                   self._sensor_zi.copy(), self._gain, sig)
+            assert self._tacho_state is not None
+            _tacho(rows[:1, col].copy(), self._tacho_state.copy(), self._pending.copy(),
+                   self._jitter, args[0], args[1], args[2], args[3], args[4], sig[n_ch, :1])
+            self._start_daq(sig[:, 0])
+        assert self._hist is not None and self._tacho_state is not None
+        daq = self.params.daq
+        clipped = _chain(rows, col, self._phi_in, self._phi_out, self._mode_sos, self._mode_zi,
+                         src, self._sensor_sos, self._sensor_zi, self._gain, self._tacho_state,
+                         self._pending, self._jitter, args, self._hist, self._taps,
+                         self.substeps, daq.range_v, self._noise(out.shape[0], n_ch),
+                         daq.lsb_v, 2.0 ** (daq.bits - 1), self._divisor, out)
         self.clipped_samples += clipped
-        out[:n_ch] /= self._v_per_ms2                  # read with the nominal sensitivity
-        return out.T.copy()
+        self.last_clipped = out[:, n_ch + 1]
+        return out

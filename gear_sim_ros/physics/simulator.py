@@ -526,8 +526,7 @@ class GearboxSimulator:
         sensors = None
         if chain is not None and forces is not None:
             # the channels, then the DAQ's clipping flag per sample (ground truth)
-            sensors = np.column_stack((chain.process(forces[:, :6], forces[:, 6],
-                                                     forces[:, 7]), chain.last_clipped))
+            sensors = chain.process_rows(forces)
         # ideal gears: a negative mesh force is outside the model (it does not model
         # separation); with deviations separation is modelled (contact_loss = 1)
         lost = np.flatnonzero(truth[:, 4] < 0.0)

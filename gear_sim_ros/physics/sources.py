@@ -21,11 +21,27 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.signal import sosfilt
 
 from ..errors import ParameterError, check_range
+from ..parameters import SENSORS_BY_NAME
+
+
+def check_sensor(name: str, value: Any, index: int | None = None,
+                 high: float | None = None) -> float:
+    """``value`` of the parameter ``name`` (``sensors.*``) checked against the one table,
+    :data:`~gear_sim_ros.parameters.SENSORS` (``index``: one element of a list), and
+    against ``high`` where the bound depends on the sampling or another stage. Raises
+    :class:`ParameterError` naming it."""
+    spec = SENSORS_BY_NAME[name]
+    shown = name if index is None else f"{name}[{index}]"
+    v = spec.check_si(value, shown)
+    if high is not None:
+        check_range(shown, v, spec.low, high)
+    return v
 
 G = 9.80665                         # m/s^2 per g
 _PER_DECADE = 3
@@ -42,10 +58,9 @@ class Background:
 
     def validate(self) -> None:
         """Raise :class:`ParameterError` naming the first bad value."""
-        check_range("sensors.background.density_ug_per_rthz", self.density_ug_per_rthz,
-                    0.0, 1e6)
-        check_range("sensors.background.exponent", self.exponent, 0.0, 2.0)
-        check_range("sensors.background.corner_hz", self.corner_hz, 0.1, 500.0)
+        check_sensor("sensors.background.density_ug_per_rthz", self.density_ug_per_rthz)
+        check_sensor("sensors.background.exponent", self.exponent)
+        check_sensor("sensors.background.corner_hz", self.corner_hz)
 
 
 @dataclass(frozen=True)
@@ -58,12 +73,12 @@ class ElectricalTones:
 
     def validate(self) -> None:
         """Raise :class:`ParameterError` naming the first bad value."""
-        check_range("sensors.tones.pole_pairs", self.pole_pairs, 1, 32, integer=True)
+        check_sensor("sensors.tones.pole_pairs", self.pole_pairs)
         if len(self.amplitudes_ms2) > 20:
             raise ParameterError("sensors.tones.amplitudes_ms2", list(self.amplitudes_ms2),
                                  "at most 20 harmonics")
         for h, a in enumerate(self.amplitudes_ms2):
-            check_range(f"sensors.tones.amplitudes_ms2[{h}]", a, 0.0, 1e4)
+            check_sensor("sensors.tones.amplitudes_ms2", a, h)
 
 
 def background_sos(bg: Background, fs: float) -> np.ndarray:
