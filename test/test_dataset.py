@@ -282,10 +282,11 @@ def test_case_files_decode_with_rclpy_as_the_simulator_node_publishes_them(refer
         time_msg,
         units_msg,
     )
-    from gear_sim_ros.ros.simulator_node import TRUTH_TABLE
     from gear_sim_ros.table import read_columns, read_table
     from gear_sim_ros.topics import VIBRATION as VIBRATION_TOPIC
+    from gear_sim_ros.topics import truth_columns
     VIBRATION = FloatTable(VIBRATION_TOPIC.columns)      # a case without the sensor chain
+    TRUTH_TABLE = FloatTable(truth_columns(False))
     classes = {"sensor_msgs/msg/PointCloud2": PointCloud2, "std_msgs/msg/String": String,
                "rosgraph_msgs/msg/Clock": Clock}
     for type_name, text in DEFINITIONS.items():

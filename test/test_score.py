@@ -254,16 +254,10 @@ def test_baselines_from_the_tacho_match_the_exact_angle_on_a_housing_channel(tmp
     with pytest.raises(S.ScoreError, match="angle = 'tacho' is not possible: the dataset's "
                                            "cases have no tacho"):
         from gear_sim_ros.apps.reports.score import _check_channels
-        _check_channels(_NoChain(), {"case": 0}, S.Protocol(angle="tacho"),
+        # the parameters of a case without a sensor chain: no "sensors" section
+        _check_channels({"geometry": {}}, S.Protocol(angle="tacho"),
                         {"tacho_pulses_per_rev": None})
     with pytest.raises(S.ScoreError, match="channel = 'housing_top_z' is not in the "
                                            "dataset: its cases have the housing channels"):
         R.run_scoring(out, ["fm4"], str(tmp_path / "o"),
                       S.Protocol(channel="housing_top_z"), workers=0)
-
-
-class _NoChain:
-    """A dataset whose cases have no sensor chain (what _check_channels reads of it)."""
-
-    def spec_row(self, i):
-        return {"channels": ["pinion_y"], "parameters": {}}

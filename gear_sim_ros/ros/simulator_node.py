@@ -74,9 +74,6 @@ if TYPE_CHECKING:
 
     from ..physics.model import Condition
 
-#: the tables of the two sample streams (the registry's columns; the angles travel with
-#: the vibration, and the sensor chain's columns follow them when it runs)
-TRUTH_TABLE = FloatTable(T.GROUND_TRUTH.columns)
 #: shortest timer period at real time (a 512-sample block lasts 10 ms, so the
 #: default stream goes out in bursts of 5 blocks, as DAQ drivers deliver theirs)
 TICK_MIN_S = 0.05

@@ -39,8 +39,9 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
     rows = [r for r in ds.rows() if r["status"] == "ok"]
     if not rows:
         raise ScoreError(f"{dataset_dir}: no complete case to score")
-    teeth = _teeth(ds, rows[0])
-    _check_channels(ds, rows[0], proto, teeth)
+    first = ds.spec_row(int(rows[0]["case"]))["parameters"]     # one read of its MCAP
+    teeth = _teeth(first)
+    _check_channels(first, proto, teeth)
     jobs = []
     for r in rows:
         jobs.append({"path": str(dataset_dir / r["file"]), "case_id": r["case_id"],
@@ -79,10 +80,10 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str], out_di
 
 
 
-def _teeth(ds: Any, row: dict) -> dict:
-    """The gears and the tacho of the dataset's cases, from the first case's spec row
-    (every case of a spec shares the parameters file; no sensor chain: no tacho)."""
-    params = ds.spec_row(int(row["case"]))["parameters"]
+def _teeth(params: dict) -> dict:
+    """The gears and the tacho of the dataset's cases, from the first case's spec row's
+    ``parameters`` (every case of a spec shares the parameters file; no sensor chain:
+    no tacho)."""
     geo = params["geometry"]
     tacho = params.get("sensors", {}).get("tacho")
     return {"teeth_pinion": int(geo["teeth_pinion"]), "teeth_gear": int(geo["teeth_gear"]),
@@ -92,10 +93,10 @@ def _teeth(ds: Any, row: dict) -> dict:
 
 
 
-def _check_channels(ds: Any, row: dict, proto: Protocol, machine: dict) -> None:
-    """The protocol's channel and angle source exist in the dataset: ScoreError (one line)
-    before any case is scored."""
-    sensors = ds.spec_row(int(row["case"]))["parameters"].get("sensors")
+def _check_channels(params: dict, proto: Protocol, machine: dict) -> None:
+    """The protocol's channel and angle source exist in the dataset (``params``: the
+    first case's spec row's): ScoreError (one line) before any case is scored."""
+    sensors = params.get("sensors")
     chain = set(sensors["housing"]["channels"]) | {"tacho"} if sensors else set()
     if proto.channel.startswith("housing_") and proto.channel not in chain:
         raise ScoreError(f"channel = {proto.channel!r} is not in the dataset: its cases "
