@@ -23,6 +23,7 @@ ROS_EXECUTABLES = {
     "pipeline": "gear_sim_ros.ros.entry:pipeline",
     "recorder": "gear_sim_ros.ros.entry:recorder",
     "replay": "gear_sim_ros.ros.entry:replay",
+    "view": "gear_sim_ros.ros.entry:view",
     "detector": "gear_sim_ros.ros.entry:detector",
     "analyze": "gear_sim_ros.cli:analyze_main",
     "recover": "gear_sim_ros.cli:recover_main",
@@ -35,6 +36,7 @@ ROS_EXECUTABLES = {
 
 #: the dataset extra (gear-sim dataset, gear_sim_ros.dataset.load)
 DATASET = ["dask>=2024.1", "distributed>=2024.1", "pyarrow>=14", "tqdm"]
+VIEW = ["foxglove-sdk>=0.30,<0.31", "websockets>=12"]
 
 ament_build = any(cmd in sys.argv for cmd in ("develop", "install")) \
     or os.environ.get("GEAR_SIM_ROS_EXECUTABLES") == "1"
@@ -50,7 +52,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/config", glob("config/*.yaml")),
+        ("share/" + package_name + "/config",
+         glob("config/*.yaml") + glob("config/*.json")),
         # ros2 launch gear_sim_ros pipeline.launch.py (needs a full ROS install)
         ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
     ],
@@ -67,6 +70,11 @@ setup(
         # Parquet manifest and columns), tqdm (the progress bar); an extra, not a default:
         # the simulator and the pipeline do not need them (docs: datasets)
         "dataset": DATASET,
+        # --view (pipeline, replay, view): foxglove-sdk's WebSocket server for the
+        # Foxglove app (MIT, one wheel without dependencies), websockets for the
+        # view's own client (gear_sim_ros.view.client: gear-sim bench view, the
+        # tests, a user's check of a layout; docs: the live view)
+        "view": VIEW,
         # the tests also build the package the ament way and read recordings
         # with an independent implementation
         # wheel: lets the packaging test build the package without fetching build tools
@@ -79,7 +87,9 @@ setup(
                  "colcon-ros", "colcon-python-setup-py",
                  "colcon-package-selection", "colcon-library-path",
                  # the dataset tests run on a local Dask cluster
-                 *DATASET],
+                 *DATASET,
+                 # the live view's tests: its server and its client
+                 *VIEW],
     },
     zip_safe=False,
     maintainer="gear_sim_ros developers",

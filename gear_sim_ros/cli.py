@@ -51,7 +51,7 @@ def _study_parser(p: argparse.ArgumentParser) -> None:
 def _bench_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("what", nargs="?", default="integrator",
                    choices=("integrator", "node", "diagnostics", "recording", "overload", "dataset",
-                            "all"),
+                            "view", "all"),
                    help="what to benchmark (default: %(default)s)")
     p.add_argument("--config", metavar="FILE", help="parameters file")
     p.add_argument("--seconds", type=float, default=10.0, metavar="S",
@@ -383,6 +383,9 @@ def _run_bench(args: argparse.Namespace) -> int:
     if args.what in ("dataset", "all"):
         from .apps.bench_dataset import run_dataset_benchmark
         run_dataset_benchmark(quick=args.quick)
+    if args.what in ("view", "all"):
+        from .apps.bench_view import run_view_cost
+        run_view_cost(seconds=5.0 if args.quick else 20.0, rounds=1 if args.quick else 5)
     return 0
 
 
@@ -456,6 +459,10 @@ def _run_node(name: str, rest: list) -> int:
     if name == "replay" and (not rest or rest[:1] in (["-h"], ["--help"])):
         from .ros.help import replay_parser
         replay_parser().parse_args(rest[:1])      # --help, or the missing file's one line
+        return 0
+    if name == "view" and rest[:1] in (["-h"], ["--help"]):
+        from .ros.help import view_parser
+        view_parser().parse_args(rest[:1])
         return 0
     if rest[:1] in (["-h"], ["--help"]):
         print(node_help(name))

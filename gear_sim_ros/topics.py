@@ -219,6 +219,13 @@ BY_NAME = MappingProxyType({t.name: t for t in TOPICS})
 SIMULATOR_TOPICS = (UNITS, GEAR_ERRORS, CONDITION_TOPIC, VIBRATION, GROUND_TRUTH, STREAM_END,
                     CLOCK_TOPIC)
 #: what the pipeline hands over inside its process, and what the recorder records
+#: the live view's own channels (Foxglove WebSocket, JSON; not ROS topics: docs, live
+#: view); relative like the topics, resolved in the viewer's namespace
+VIEW_SPECTRUM = "gearbox/view/spectrum"
+VIEW_WAVEFORM = "gearbox/view/waveform"
+VIEW_TSA = "gearbox/view/tsa"
+VIEW_STATS = "gearbox/view/stats"
+
 PIPELINE_TOPICS = (VIBRATION, GROUND_TRUTH, CONDITION_TOPIC, GEAR_ERRORS, STREAM_END, UNITS,
                    INDICATORS, DIAGNOSTICS, CLOCK_TOPIC)
 RECORDED_TOPICS = PIPELINE_TOPICS + (PARAMETER_EVENTS,)

@@ -21,7 +21,7 @@ LAYERS = [
     ("recording", ["recording"]),
     ("signal processing", ["analysis"]),
     ("configuration", ["config"]),
-    ("applications", ["apps", "dataset"]),
+    ("applications", ["apps", "dataset", "view"]),
     ("ros", ["ros"]),
     ("command line", ["cli"]),
 ]

@@ -332,6 +332,7 @@ def test_a_simulator_process_with_a_grade_publishes_its_gears(tmp_path):
     pair in another process; its latched gearbox/gear_errors equals the draw, and the
     condition carries the grade and seed."""
     import os
+    import signal
     import subprocess
     import sys
 
@@ -352,7 +353,8 @@ def test_a_simulator_process_with_a_grade_publishes_its_gears(tmp_path):
                              lambda m: got.setdefault("cond", read_columns(m)), CONDITION_QOS)
     sim = subprocess.Popen([sys.executable, "-m", "gear_sim_ros.cli", "simulator", "--ros-args",
                             "-p", "gears.accuracy_grade:=6", "-p", "gears.gear_seed:=5",
-                            "-p", "duration_s:=1.0", "-p", "settle_s:=0.0"],
+                            # long enough for any discovery: stopped once both came
+                            "-p", "duration_s:=300.0", "-p", "settle_s:=0.0"],
                            cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
     try:
@@ -360,6 +362,7 @@ def test_a_simulator_process_with_a_grade_publishes_its_gears(tmp_path):
             sim.kill()
             raise AssertionError("no gear errors and condition within 120 s; the simulator "
                                  "said: " + sim.communicate(timeout=30)[1][-3000:])
+        sim.send_signal(signal.SIGINT)              # a clean stop: exit 0
         out, err = sim.communicate(timeout=120)
     finally:
         if sim.poll() is None:

@@ -131,6 +131,15 @@ def _orders_removed(avg: np.ndarray, keep_mask: np.ndarray,
     return np.fft.irfft(spec, avg.shape[-1], axis=-1)
 
 
+def tsa_residual(avg: np.ndarray, z1: int) -> np.ndarray:
+    """The residual of a TSA (..., points_per_rev): without its mean, the shaft orders 1
+    and 2 and the mesh harmonics (NA4's, :func:`tsa_metrics`)."""
+    orders = np.arange(avg.shape[-1] // 2 + 1)
+    mesh = (orders % z1 == 0) & (orders > 0)
+    shaft = (orders >= 1) & (orders <= 2)
+    return _orders_removed(avg, ~(mesh | shaft) & (orders > 0))
+
+
 def tsa_metrics(avg: np.ndarray, z1: int, n_harmonics: int = 3,
                 history: NA4History | None = None) -> dict:
     """FM0, FM4, M6A, M8A, NA4, energy ratio of a TSA (..., points_per_rev)."""

@@ -20,6 +20,7 @@ import os
 import subprocess
 import sys
 import tempfile
+from collections.abc import Sequence
 
 from ..config import config_dir
 from .bench import _parse_summary
@@ -28,24 +29,29 @@ from .bench import _parse_summary
 TARGET = 0.20
 
 
-def _start_pipeline(seconds: float, chain: bool, folder: str, domain: int) -> subprocess.Popen:
-    """One pipeline run at 1 x in DDS domain ``domain``, started."""
+def start_pipeline(seconds: float, folder: str, domain: int, name: str,
+                   own: Sequence[str] = (), ros: Sequence[str] = ()) -> subprocess.Popen:
+    """One run of the README's pipeline command (the demo scenario) at 1 x in DDS domain
+    ``domain``, started; ``own`` options before ``--ros-args``, ``ros`` after them."""
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env["ROS_DOMAIN_ID"] = str(domain)
-    name = "with" if chain else "without"
-    argv = [sys.executable, "-m", "gear_sim_ros.cli", "pipeline", "--ros-args",
+    argv = [sys.executable, "-m", "gear_sim_ros.cli", "pipeline", *own, "--ros-args",
             "-p", f"duration_s:={seconds:g}",
             "-p", f"scenario_file:={config_dir() / 'demo_scenario.yaml'}",
             "-p", f"output:={os.path.join(folder, f'bench_{name}.mcap')}",
-            "-p", "overwrite:=true"]
-    if not chain:
-        argv += ["-p", "sensors.enabled:=false"]
+            "-p", "overwrite:=true", *ros]
     return subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             stdin=subprocess.DEVNULL, text=True)
 
 
-def _summary(proc: subprocess.Popen, seconds: float) -> dict:
+def _start_pipeline(seconds: float, chain: bool, folder: str, domain: int) -> subprocess.Popen:
+    """One pipeline run at 1 x in DDS domain ``domain``, with the chain or without."""
+    return start_pipeline(seconds, folder, domain, "with" if chain else "without",
+                          ros=() if chain else ("-p", "sensors.enabled:=false"))
+
+
+def summary(proc: subprocess.Popen, seconds: float) -> dict:
     """A started run's summary (``cpu``: the process's share of one core)."""
     try:
         _, err = proc.communicate(timeout=seconds * 4 + 120)
@@ -59,7 +65,12 @@ def _summary(proc: subprocess.Popen, seconds: float) -> dict:
     return out
 
 
-def _domains() -> tuple[int, int]:
+def median_of(values: Sequence[float]) -> float:
+    v = sorted(values)
+    return v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
+
+
+def domains() -> tuple[int, int]:
     """Two DDS domains for a round's pipelines, apart from this process's (and from a
     parallel benchmark's, by the process id)."""
     base = 160 + 2 * (os.getpid() % 30)
@@ -75,12 +86,12 @@ def run_pipeline_sensor_cost(seconds: float = 20.0, rounds: int = 2) -> float:
     pairs = []
     with tempfile.TemporaryDirectory(prefix="gear_sim_bench_") as folder:
         for _ in range(rounds):
-            domains = _domains()
-            procs = {chain: _start_pipeline(seconds, chain, folder, domains[chain])
+            pair = domains()
+            procs = {chain: _start_pipeline(seconds, chain, folder, pair[chain])
                      for chain in (True, False)}
             cpu = {}
             for chain in (True, False):
-                out = _summary(procs[chain], seconds)
+                out = summary(procs[chain], seconds)
                 print(f"  {'with' if chain else 'without':7s} the chain: process CPU "
                       f"{out['cpu'] * 100:5.1f} % of one core, {out['rtf']:.2f} x real time, "
                       f"{out.get('gaps', 0):g} gap(s)", flush=True)
@@ -89,8 +100,7 @@ def run_pipeline_sensor_cost(seconds: float = 20.0, rounds: int = 2) -> float:
             pairs.append(cpu[True] / cpu[False] - 1.0)
     more = best[True] / best[False] - 1.0
     # each round's two runs share the machine's state: their ratio does not see its drift
-    median = sorted(pairs)[len(pairs) // 2] if len(pairs) % 2 else \
-        0.5 * sum(sorted(pairs)[len(pairs) // 2 - 1:len(pairs) // 2 + 1])
+    median = median_of(pairs)
     print(f"  sensor chain: {more * 100:+.1f} % pipeline CPU, best against best "
           f"({best[True] * 100:.1f} % against {best[False] * 100:.1f} %); per round "
           + ", ".join(f"{p * 100:+.0f} %" for p in pairs)

@@ -28,6 +28,7 @@ pipeline = _node("gear_sim_ros.ros.pipeline")
 recorder = _node("gear_sim_ros.ros.recorder_node")
 replay = _node("gear_sim_ros.ros.replay_node")
 detector = _node("gear_sim_ros.ros.detector")
+view = _node("gear_sim_ros.ros.view")
 
 if __name__ == "__main__":
     sys.exit(_node(f"gear_sim_ros.ros.{sys.argv.pop(1)}")())

@@ -7,6 +7,8 @@ file; importing it loads neither rclpy nor numba, so ``gear-sim simulator
 
 from __future__ import annotations
 
+import argparse
+
 from .. import topics as T
 from ..cli_parser import OneLineParser
 from ..parameters import START_WAIT_MAX_S
@@ -30,9 +32,14 @@ NODE_COMMANDS = {
                  f"{T.ALARM.name} (a template for your own; see gear-sim score --live)",
                  "gear_sim_ros.ros.detector"),
     "replay": ("replay an MCAP recording with its original timing (gear-sim replay FILE "
-               "[--rate R] [--start S] [--loop] [--topics T ...])",
+               "[--rate R] [--start S] [--loop] [--topics T ...] [--view])",
                "gear_sim_ros.ros.replay_node"),
+    "view": ("the live view alone: a running stream's ROS topics served to Foxglove on a "
+             "WebSocket (gear-sim view [--view-host H] [--view-port P] [--view-channel C])",
+             "gear_sim_ros.ros.view"),
 }
+#: the commands whose own arguments an argparse parser documents (their --help)
+PARSED_COMMANDS = ("replay", "view")
 
 
 
@@ -50,7 +57,8 @@ def node_help(name: str) -> str:
     )
     help_, _module = NODE_COMMANDS[name]
     defaults, path = read_parameters(None)
-    opts = " [--no-record]" if name == "pipeline" else ""
+    opts = (" [--no-record] [--view [--view-host H] [--view-port P] [--view-channel C]]"
+            if name == "pipeline" else "")
     lines = [f"usage: gear-sim {name}{opts} [--ros-args ...]   (ROS: ros2 run gear_sim_ros "
              f"{name})", "", help_ + ".", ""]
     teeth = int(defaults["geometry"]["teeth_pinion"])
@@ -60,7 +68,12 @@ def node_help(name: str) -> str:
             "parameters are listed by 'gear-sim simulator --help', 'gear-sim diagnostics "
             "--help', 'gear-sim recorder --help'.", "",
             f"example: gear-sim {name} --ros-args -p duration_s:=30.0 -p output:=demo.mcap "
-            f"-p scenario_file:={path.parent / 'demo_scenario.yaml'}"])
+            f"-p scenario_file:={path.parent / 'demo_scenario.yaml'}", "",
+            "--view serves the stream to Foxglove on a WebSocket (127.0.0.1:8765 unless "
+            "--view-host, --view-port; needs foxglove-sdk: pip install "
+            "'gear_sim_ros[view]'): in Foxglove, Open connection -> Foxglove WebSocket, and "
+            f"import the layout {path.parent / 'foxglove_layout.json'} (docs: the live "
+            "view)."])
     examples = {
         "simulator": ["  gear-sim simulator --ros-args -p severity:=0.5 -p friction_model:=coulomb",
                       "  gear-sim simulator --ros-args -p gears.accuracy_grade:=6 "
@@ -94,6 +107,47 @@ def node_help(name: str) -> str:
     return "\n".join(lines)
 
 
+def add_view_options(p: argparse.ArgumentParser, alone: bool = False) -> None:
+    """The live view's options (docs: the live view); ``alone``: the view command's."""
+    from ..view import DEFAULT_CHANNEL, DEFAULT_HOST, DEFAULT_PORT
+    if not alone:
+        p.add_argument("--view", action="store_true",
+                       help="serve the stream to Foxglove on a WebSocket (needs "
+                            "foxglove-sdk: pip install 'gear_sim_ros[view]')")
+    p.add_argument("--view-host", default=DEFAULT_HOST, metavar="HOST",
+                   help="the live view's address (default %(default)s)")
+    p.add_argument("--view-port", type=_port, default=DEFAULT_PORT, metavar="PORT",
+                   help="the live view's port, 1 to 65535 (default %(default)s)")
+    p.add_argument("--view-channel", default=DEFAULT_CHANNEL, metavar="COLUMN",
+                   help="the vibration column whose spectrum and waveform the view draws "
+                        "(default %(default)s)")
+
+
+def _port(text: str) -> int:
+    """A TCP port number (argparse type: a bad one is its one-line error)."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{port} is not allowed: must lie in [1, 65535]")
+    return port
+
+
+def view_parser(prog: str = "gear-sim view") -> OneLineParser:
+    """The view command's own arguments (those before ``--ros-args``)."""
+    p = OneLineParser(prog=prog, description="Serve a running stream (a simulator, a "
+                      "pipeline or a replay in another process, in the same ROS domain) "
+                      "to Foxglove: its ROS topics, the indicators and the condition as "
+                      "plottable channels, a spectrum and a waveform of one column, "
+                      "/diagnostics. It subscribes without flow control, so it never holds "
+                      "the stream up; blocks it misses are counted. In Foxglove: Open "
+                      "connection -> Foxglove WebSocket -> ws://HOST:PORT; the layout is "
+                      "config/foxglove_layout.json (docs: the live view).")
+    add_view_options(p, alone=True)
+    return p
+
+
 def replay_parser(prog: str = "gear-sim replay") -> OneLineParser:
     """The replay's own arguments (those before ``--ros-args``)."""
     p = OneLineParser(prog=prog, description="Replay an MCAP recording with its original "
@@ -111,4 +165,5 @@ def replay_parser(prog: str = "gear-sim replay") -> OneLineParser:
                         f"have matched (at most {START_WAIT_MAX_S:g} s; 0: start at once); "
                         "default: the flow-controlled consumers already in the graph (the "
                         "diagnostics, the recorder, detectors that acknowledge)")
+    add_view_options(p)
     return p

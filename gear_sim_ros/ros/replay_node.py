@@ -23,7 +23,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any, BinaryIO
 
 import yaml
@@ -85,7 +85,7 @@ class ReplayNode(Node):
                  loop: bool = False, topic_names: Sequence[str] | None = None,
                  name: str = "gear_replay", shutdown_when_done: bool = True,
                  wait_for: int | None = None, wait_for_consumers: int = 0,
-                 **kwargs: Any) -> None:
+                 tap: Callable[[str, bytes], None] | None = None, **kwargs: Any) -> None:
         """``shutdown_when_done``: end the process's ROS context once every message is
         out and acknowledged (the ``replay`` executable); False leaves it to the caller.
         ``wait_for``: hold the first message until that many subscribers of the
@@ -94,9 +94,11 @@ class ReplayNode(Node):
         flow-controlled consumers seen after DISCOVERY_S; 0: publish at once.
         ``wait_for_consumers``: besides, hold it until that many flow-controlled
         consumers have said hello, without a time limit (``gear-sim score --live``:
-        nothing of a case may reach a detector before it listens)."""
+        nothing of a case may reach a detector before it listens). ``tap``: called with
+        (topic, CDR bytes) of every message as it is published (the live view's)."""
         super().__init__(name, **kwargs)
         self.shutdown_when_done = shutdown_when_done
+        self.tap = tap
         self.wait_for_consumers = int(wait_for_consumers)
         if wait_for is not None and (isinstance(wait_for, bool) or int(wait_for) != wait_for
                                      or not 0 <= wait_for <= 1000):
@@ -261,6 +263,8 @@ class ReplayNode(Node):
                 self.held_s += now - self._held_since
                 self._held_since = None
             self._publisher(schema, channel).publish(bytes(message.data))
+            if self.tap is not None:
+                self.tap(channel.topic, bytes(message.data))
             if is_block:
                 assert self.flow is not None   # made for the vibration topic
                 stamp = cdr_stamp_ns(message.data)
@@ -298,9 +302,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     prog = "gear-sim replay" if argv and argv[0].startswith("gear-sim") else "replay"
     args = parse_args(own_args(argv, prog), prog)
     # rclpy.init reads only the --ros-args part of argv
-    code = run([lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics,
-                                   wait_for=args.wait_for)],
-               argv, prog=prog)
+    nodes: list[Callable[[], Node]] = []
+    tap: Callable[[str, bytes], None] | None = None
+    if args.view:
+        from .view import ViewerNode
+        viewer: list[ViewerNode] = []
+
+        def make_viewer() -> Node:
+            viewer.append(ViewerNode(None, args.view_host, args.view_port, args.view_channel))
+            return viewer[0]
+
+        def take(topic: str, data: bytes) -> None:
+            viewer[0].take(topic, data)
+
+        # the view first: a port in use is one line before anything is published
+        nodes.append(make_viewer)
+        tap = take
+    nodes.append(lambda: ReplayNode(args.file, args.rate, args.start, args.loop, args.topics,
+                                    wait_for=args.wait_for, tap=tap))
+    code = run(nodes, argv, prog=prog)
     exit_now(code)
     return code
 

@@ -1,0 +1,503 @@
+"""A live view of the stream in Foxglove: a Foxglove WebSocket server (``foxglove-sdk``).
+
+The pipeline hands every message to :meth:`LiveView.offer` (no rclpy here: the ROS
+side, :mod:`gear_sim_ros.ros.view`, passes topic names, decoded tables and the CDR
+bytes). ``offer`` never waits: it puts the item in a bounded queue and returns; a
+thread of the view's own turns the items into the channels below and logs them to
+the server. When the queue is full the oldest item is dropped and counted
+(:attr:`LiveView.dropped`): the stream and the recording never wait for a viewer.
+
+Channels (topic names as on ROS; JSON with a JSON schema unless said):
+
+* ``/gearbox/vibration``: each block as it went out on ROS, CDR with the ``ros2msg``
+  schema of ``sensor_msgs/msg/PointCloud2`` (as in the MCAP files);
+* ``/gearbox/indicators``: one message per analysis window; the ROS table's column
+  ``<channel>.<indicator>`` is the field ``<channel>`` -> ``<indicator>``, so that a
+  Foxglove message path ``/gearbox/indicators.pinion_y.fm4`` reads the ROS column
+  ``pinion_y.fm4``; the window's own columns (``t_start_s``, ``shaft_hz``...) at the top;
+* ``/gearbox/condition``: each condition row, its columns as fields (a client that
+  subscribes gets the last one at once: the topic is latched on ROS);
+* ``/gearbox/ground_truth``: one row every :data:`DRAW_PERIOD_S` (the last of the block
+  that reaches it), its columns as fields;
+* ``/diagnostics``: as ROS sent it (CDR, ``diagnostic_msgs/msg/DiagnosticArray``), for
+  Foxglove's diagnostics panels;
+* ``/gearbox/view/spectrum``: every :data:`SPECTRUM_HOP_S` the amplitude spectrum
+  (Hann, :data:`SPECTRUM_WINDOW_S` of samples) of the chosen channel up to
+  :data:`SPECTRUM_MAX_HZ`, with the mesh harmonics and their first sidebands at the
+  shaft rate of the last condition (``frequency_hz``, ``amplitude``, ``mesh_hz``,
+  ``sidebands_hz``, and ``mesh_mark``, ``sideband_mark``: the same lines as markers on
+  the spectrum's frequency axis);
+* ``/gearbox/view/waveform``: the chosen channel as the minimum and the maximum over
+  buckets of :data:`WAVEFORM_BUCKET` samples (what a screen can draw; a plain decimation
+  would alias), every bucket, in messages of :data:`DRAW_PERIOD_S` of samples;
+* ``/gearbox/view/tsa``: with every :data:`TSA_EVERY`-th spectrum, the
+  time-synchronous average of the same window over the pinion's revolutions (its exact
+  angle, from the stream), and its residual (without the shaft orders 1, 2 and the mesh
+  harmonics: what NA4 reads), at :data:`TSA_POINTS` a turn;
+* ``/gearbox/view/stats``: once a second, what the view received, sent and dropped.
+
+The SDK keeps a bounded queue per client too (``message_backlog_size``) and drops the
+oldest for a slow client. ``foxglove-sdk`` 0.30 does not count those drops; it says
+"outbox for client ... full" in a log line, at most once every 30 s (its throttle).
+The view counts those lines (:attr:`LiveView.slow_client_reports`, on /diagnostics and
+at exit): nonzero means a client lost messages, not how many. Every JSON message carries
+``seq``, its channel's message count, so a client sees its own gaps.
+"""
+
+from __future__ import annotations
+
+import logging
+import socket
+import threading
+from collections import deque
+from typing import Any
+
+import numpy as np
+
+from .. import topics as T
+from ..analysis.indicators import tsa, tsa_residual
+from ..analysis.spectrum import amplitude_spectrum
+from ..errors import GearSimError
+from . import DEFAULT_CHANNEL, DEFAULT_HOST, DEFAULT_PORT
+
+#: items (blocks, rows, documents) the view holds before it drops the oldest
+QUEUE_ITEMS = 1024
+#: the view's thread takes the queued items this often [s]
+POLL_S = 0.02
+#: per-client backlog of the SDK's server, messages (its default is 1024)
+CLIENT_BACKLOG = 4096
+SPECTRUM_WINDOW_S = 1.0
+SPECTRUM_HOP_S = 0.5
+SPECTRUM_MAX_HZ = 6000.0
+#: at most this many points per spectrum message: the bins are taken in groups, each
+#: drawn at its centre with its largest amplitude (a peak is never lost; a screen shows
+#: about this many points across)
+SPECTRUM_POINTS = 2000
+#: mesh harmonics marked on the spectrum, and sidebands each side of each
+MESH_HARMONICS = 3
+SIDEBANDS = 3
+WAVEFORM_BUCKET = 16
+#: points per revolution of the TSA channel, and its rate: every TSA_EVERY-th spectrum
+#: window (once a second: the TSA costs twice the spectrum)
+TSA_POINTS = 512
+TSA_EVERY = 2
+#: the waveform and the ground truth go out at most this often [s] (20 a second: what a
+#: plot redraws; the waveform's buckets of the blocks between are all in the message)
+DRAW_PERIOD_S = 0.05
+
+#: the view's channels by kind: the four it takes from the stream, then its own
+VIBRATION, INDICATORS, CONDITION, GROUND_TRUTH, DIAGNOSTICS = "vibration", "indicators", \
+    "condition", "ground_truth", "diagnostics"
+SPECTRUM, WAVEFORM, TSA, STATS = "spectrum", "waveform", "tsa", "stats"
+#: the channels passed through as ROS sent them (CDR), with their types
+CDR_TYPES = {VIBRATION: T.VIBRATION.type_name, DIAGNOSTICS: T.DIAGNOSTICS.type_name}
+#: their topic names (relative: ROS resolves them in the node's namespace; the default
+#: namespace makes them ``/gearbox/...``)
+TOPICS = {VIBRATION: T.VIBRATION.name, INDICATORS: T.INDICATORS.name,
+          CONDITION: T.CONDITION_TOPIC.name, GROUND_TRUTH: T.GROUND_TRUTH.name,
+          DIAGNOSTICS: T.DIAGNOSTICS.name,
+          SPECTRUM: T.VIEW_SPECTRUM, WAVEFORM: T.VIEW_WAVEFORM, TSA: T.VIEW_TSA,
+          STATS: T.VIEW_STATS}
+
+
+class ViewError(GearSimError):
+    """The live view cannot start (the SDK missing, the port in use...)."""
+
+
+def _number_schema(title: str, fields: dict[str, Any] | None = None) -> dict:
+    return {"type": "object", "title": title,
+            "properties": {"seq": {"type": "integer"}, **(fields or {})},
+            "additionalProperties": True}
+
+
+_ARRAY = {"type": "array", "items": {"type": "number"}}
+SCHEMAS = {
+    INDICATORS: _number_schema("gear_sim_ros indicators: one analysis window"),
+    CONDITION: _number_schema("gear_sim_ros condition"),
+    GROUND_TRUTH: _number_schema("gear_sim_ros ground truth: the last sample of a block"),
+    SPECTRUM: _number_schema("gear_sim_ros amplitude spectrum of one channel", {
+        "channel": {"type": "string"}, "t_end_s": {"type": "number"},
+        "frequency_hz": _ARRAY, "amplitude": _ARRAY, "mesh_hz": _ARRAY,
+        "sidebands_hz": _ARRAY, "mesh_mark": _ARRAY, "sideband_mark": _ARRAY}),
+    WAVEFORM: _number_schema("gear_sim_ros waveform of one channel, bucketed", {
+        "channel": {"type": "string"}, "t0_s": {"type": "number"},
+        "dt_s": {"type": "number"}, "min": _ARRAY, "max": _ARRAY}),
+    TSA: _number_schema("gear_sim_ros time-synchronous average of one channel", {
+        "channel": {"type": "string"}, "t_end_s": {"type": "number"},
+        "revolutions": {"type": "integer"}, "angle_deg": _ARRAY, "tsa": _ARRAY,
+        "residual": _ARRAY}),
+    STATS: _number_schema("gear_sim_ros live view: received, sent, dropped", {
+        "received": {"type": "integer"}, "sent": {"type": "integer"},
+        "dropped": {"type": "integer"}}),
+}
+
+
+def port_free(host: str, port: int) -> bool:
+    """True if a TCP server could listen on ``host``:``port`` now (with SO_REUSEADDR, as
+    the SDK's server binds: a closed connection's TIME_WAIT does not hold the port, a
+    listening server does)."""
+    s = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        s.bind((host, port))
+        return True
+    except OSError:
+        return False
+    finally:
+        s.close()
+
+
+def nest(row: dict[str, float]) -> dict[str, Any]:
+    """``{"pinion_y.fm4": v}`` -> ``{"pinion_y": {"fm4": v}}`` (names without a dot stay)."""
+    out: dict[str, Any] = {}
+    for name, v in row.items():
+        head, dot, tail = name.partition(".")
+        if dot:
+            out.setdefault(head, {})[tail] = v
+        else:
+            out[name] = v
+    return out
+
+
+def _row(arr: np.ndarray, i: int) -> dict[str, float]:
+    """Row ``i`` of a structured array as plain floats (NaN as None: JSON has no NaN)."""
+    rec = arr[i]
+    out: dict[str, Any] = {}
+    for name in arr.dtype.names or ():
+        v = float(rec[name])
+        out[name] = v if np.isfinite(v) else None
+    return out
+
+
+class LiveView:
+    """The server and its channels; ``channel`` the vibration column whose spectrum and
+    waveform are drawn; ``names`` each kind's topic (default: :data:`TOPICS` in the
+    default namespace). The sample rate comes from the blocks' stamps, the pinion's
+    teeth (for the mesh lines) from the condition."""
+
+    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *,
+                 channel: str = DEFAULT_CHANNEL, names: dict[str, str] | None = None,
+                 name: str = "gear_sim_ros", backlog: int = CLIENT_BACKLOG) -> None:
+        try:
+            import foxglove
+        except ImportError:
+            raise ViewError("the live view needs foxglove-sdk: pip install "
+                            "'gear_sim_ros[view]' (or foxglove-sdk)") from None
+        if not 0 < int(port) < 65536:
+            raise ViewError(f"view port = {port} is not allowed: must lie in [1, 65535]")
+        if not port_free(host, port):
+            raise ViewError(f"view port {port} on {host} is in use (another viewer or a "
+                            "foxglove_bridge?): give another with --view-port")
+        self.host, self.channel = host, channel
+        self.teeth: int | None = None
+        self.sample_rate: float | None = None
+        self._last_block: tuple[int, int] | None = None        # (stamp, samples)
+        self.names = {k: (names or {}).get(k, "/" + v) for k, v in TOPICS.items()}
+        # before the server: its callbacks use them
+        self._kind_of_topic = {v: k for k, v in self.names.items()}
+        #: clients subscribed, per channel (the server's callbacks)
+        self._subscribers: dict[str, int] = {}
+        self._queue: deque[tuple[str, int, Any]] = deque()
+        self._cond = threading.Condition()
+        self._closed = False
+        self.received = self.sent = self.dropped = 0
+        #: the SDK's reports of a client's full outbox (messages dropped for it)
+        self.slow_client_reports = 0
+        self._log_handler = _SlowClientCounter(self)
+        _watch_sdk_log(self._log_handler)
+        self._ctx = foxglove.Context()
+        try:
+            self._server = foxglove.start_server(name=name, host=host, port=int(port),
+                                                 context=self._ctx,
+                                                 message_backlog_size=int(backlog),
+                                                 server_listener=_listener(self))
+        except Exception as e:                # the SDK's own error, e.g. a bad host
+            logging.getLogger(SDK_DROP_LOGGER).removeHandler(self._log_handler)
+            raise ViewError(f"the live view could not start on {host}:{port}: {e}") from None
+        self.port = int(self._server.port)
+        self._channels = {k: foxglove.Channel(self.names[k], schema=s, context=self._ctx)
+                          for k, s in SCHEMAS.items()}
+        for kind, type_name in CDR_TYPES.items():
+            self._channels[kind] = foxglove.Channel(
+                self.names[kind], schema=foxglove.Schema(name=type_name, encoding="ros2msg",
+                                                         data=_definition(type_name)),
+                message_encoding="cdr", context=self._ctx)
+        self._seq = dict.fromkeys(self._channels, 0)
+        self._samples: list[np.ndarray] = []       # the chosen channel, since the last spectrum
+        self._buffered = 0
+        self._window = np.zeros(0)
+        self._angles: list[np.ndarray] = []
+        self._angle_window = np.zeros(0)
+        self._windows = 0
+        self._shaft_hz = float("nan")
+        self._last_stats_ns: int | None = None
+        #: the waveform message being filled: [first stamp, span ns, minima, maxima]
+        self._wave: list | None = None
+        #: the last condition (it is latched on ROS): sent again when a client subscribes
+        self._last_condition: tuple[int, dict] | None = None
+        self._thread = threading.Thread(target=self._run, name="gear_sim_ros live view",
+                                        daemon=True)
+        self._thread.start()
+
+    @property
+    def url(self) -> str:
+        return f"ws://{self.host}:{self.port}"
+
+    # --- the stream's side: never waits ---------------------------------------------
+    def offer(self, kind: str, t_ns: int, item: Any) -> None:
+        """Queue ``item`` of ``kind``: a decoded table (a structured array; of the ground
+        truth, the rows to draw), for the vibration ``(samples of the view's channel or
+        None, CDR bytes or None)`` (what :meth:`wanted` asks for), for /diagnostics its
+        CDR bytes. The oldest is dropped when full. It does not wake the view's thread,
+        which takes what is queued every :data:`POLL_S` (a wake-up per message cost the
+        stream more than the view's own work)."""
+        with self._cond:
+            if self._closed:
+                return
+            self.received += 1
+            if len(self._queue) >= QUEUE_ITEMS:
+                self._queue.popleft()
+                self.dropped += 1
+            self._queue.append((kind, t_ns, item))
+
+    def close(self, timeout: float = 5.0) -> dict[str, int]:
+        """Send what is queued (up to ``timeout``), stop the server; the counts."""
+        with self._cond:
+            self._closed = True
+            self._cond.notify()
+        self._thread.join(timeout)
+        self._server.stop()
+        logging.getLogger(SDK_DROP_LOGGER).removeHandler(self._log_handler)
+        return self.stats()
+
+    def stats(self) -> dict[str, int]:
+        return {"received": self.received, "sent": self.sent, "dropped": self.dropped,
+                "slow_client_reports": self.slow_client_reports}
+
+    # --- the view's thread -------------------------------------------------------------
+    def _run(self) -> None:
+        while True:
+            with self._cond:
+                while not self._queue and not self._closed:
+                    self._cond.wait(POLL_S)
+                if not self._queue and self._closed:
+                    return
+                topic, t_ns, item = self._queue.popleft()
+            try:
+                self._handle(topic, t_ns, item)
+            except Exception as e:            # a viewer must not take the stream down
+                print(f"gear_sim_ros live view: {topic}: {e}", flush=True)
+
+    def wanted(self, kind: str) -> bool:
+        """A client subscribes to the channel (the view skips the work of the others)."""
+        return self._subscribers.get(kind, 0) > 0
+
+    def wants_samples(self) -> bool:
+        """The view's channel's samples are needed: a client draws its spectrum or its
+        waveform (the spectrum's window fills only while someone looks)."""
+        return self.wanted(SPECTRUM) or self.wanted(WAVEFORM) or self.wanted(TSA)
+
+    def subscribed(self, topic: str, change: int) -> None:
+        """A client subscribed to ``topic`` (+1) or left it (-1): the server's callback."""
+        kind = self._kind_of_topic.get(topic)
+        if kind is not None:
+            with self._cond:
+                self._subscribers[kind] = max(0, self._subscribers.get(kind, 0) + change)
+                if kind == CONDITION and change > 0 and not self._closed:
+                    self._queue.append(("resend", 0, None))    # not the stream's: not counted
+
+    def _log(self, topic: str, t_ns: int, msg: Any) -> None:
+        if isinstance(msg, dict):
+            self._seq[topic] += 1
+            msg["seq"] = self._seq[topic]
+        self._channels[topic].log(msg, log_time=int(t_ns))
+        self.sent += 1
+
+    def _handle(self, topic: str, t_ns: int, item: Any) -> None:
+        if topic == VIBRATION:
+            x, angle, data = item
+            if data is not None and self.wanted(VIBRATION):
+                self._log(VIBRATION, t_ns, bytes(data))
+            if x is not None:
+                self._vibration(t_ns, np.asarray(x, dtype=float),
+                                None if angle is None else np.asarray(angle, dtype=float))
+        elif topic == INDICATORS and self.wanted(INDICATORS):
+            for i in range(arr_len(item)):
+                self._log(INDICATORS, t_ns, nest(_row(item, i)))
+        elif topic == DIAGNOSTICS and self.wanted(DIAGNOSTICS):
+            self._log(DIAGNOSTICS, t_ns, bytes(item))
+        elif topic == "resend":
+            if self._last_condition is not None:
+                t, row = self._last_condition
+                self._log(CONDITION, t, dict(row))
+        elif topic == CONDITION:
+            for i in range(arr_len(item)):
+                row = _row(item, i)
+                self._last_condition = (t_ns, dict(row))
+                speed, teeth = row.get("speed_rpm"), row.get("teeth_pinion")
+                if speed is not None:
+                    self._shaft_hz = speed / 60.0
+                if teeth is not None:
+                    self.teeth = int(teeth)
+                self._log(CONDITION, t_ns, row)
+        elif topic == GROUND_TRUTH and arr_len(item) and self.wanted(GROUND_TRUTH):
+            self._log(GROUND_TRUTH, t_ns, _row(item, arr_len(item) - 1))
+        if self._last_stats_ns is None or t_ns - self._last_stats_ns >= 1_000_000_000:
+            self._last_stats_ns = t_ns
+            self._log(STATS, t_ns, self.stats())
+
+    def _tsa(self, t_ns: int, t_end: float) -> None:
+        msg = _tsa_message(self, t_end)
+        if msg is not None:
+            self._log(TSA, t_ns, msg)
+
+    def _vibration(self, t_ns: int, x: np.ndarray, angle: np.ndarray | None = None) -> None:
+        last, self._last_block = self._last_block, (t_ns, x.size)
+        if self.sample_rate is None:
+            if last is None or t_ns <= last[0]:
+                return                         # the rate from two blocks' stamps
+            self.sample_rate = float(round(last[1] * 1e9 / (t_ns - last[0]), 3))
+        n_b = x.size // WAVEFORM_BUCKET * WAVEFORM_BUCKET
+        if n_b and self.wanted(WAVEFORM):
+            b = x[:n_b].reshape(-1, WAVEFORM_BUCKET)
+            if self._wave is None or self._wave[0] + self._wave[1] != t_ns:
+                self._wave = [t_ns, 0, [], []]      # a new message (or a gap: start again)
+            self._wave[2].append(b.min(axis=1))
+            self._wave[3].append(b.max(axis=1))
+            self._wave[1] = t_ns + int(round(x.size * 1e9 / self.sample_rate)) - self._wave[0]
+            if self._wave[1] >= DRAW_PERIOD_S * 1e9 - 1:
+                t0, _, lo, hi = self._wave
+                self._log(WAVEFORM, t0, {"channel": self.channel, "t0_s": t0 * 1e-9,
+                                         "dt_s": WAVEFORM_BUCKET / self.sample_rate,
+                                         "min": np.concatenate(lo).tolist(),
+                                         "max": np.concatenate(hi).tolist()})
+                self._wave = None
+        self._samples.append(x)
+        self._angles.append(angle if angle is not None else np.full(x.size, np.nan))
+        self._buffered += x.size
+        hop = int(round(SPECTRUM_HOP_S * self.sample_rate))
+        if self._buffered < hop:
+            return
+        n_win = int(round(SPECTRUM_WINDOW_S * self.sample_rate))
+        self._window = np.concatenate([self._window, *self._samples])[-n_win:]
+        self._angle_window = np.concatenate([self._angle_window, *self._angles])[-n_win:]
+        self._samples, self._angles, self._buffered = [], [], 0
+        if self._window.size < n_win:
+            return
+        t_end = t_ns * 1e-9 + x.size / self.sample_rate
+        self._windows += 1
+        if self.wanted(TSA) and self.teeth and self._windows % TSA_EVERY == 0 \
+                and np.all(np.isfinite(self._angle_window)):
+            self._tsa(t_ns, t_end)
+        if not self.wanted(SPECTRUM):
+            return
+        f, a = amplitude_spectrum(self._window, self.sample_rate)
+        keep = f <= SPECTRUM_MAX_HZ
+        mesh, sidebands = mesh_lines(self._shaft_hz, self.teeth or 0)
+        f, a = peaks(f[keep], a[keep], SPECTRUM_POINTS)
+        self._log(SPECTRUM, t_ns, {"channel": self.channel, "t_end_s": t_end,
+                                   "frequency_hz": f.tolist(), "amplitude": a.tolist(),
+                                   "mesh_hz": mesh, "sidebands_hz": sidebands,
+                                   "mesh_mark": marks(f, mesh, float(a.max())),
+                                   "sideband_mark": marks(f, sidebands, float(a.max()))})
+
+
+def _tsa_message(view: LiveView, t_end: float) -> dict | None:
+    """The TSA of the window over the pinion's revolutions (:data:`TSA_POINTS` a turn)
+    and its residual (NA4's: without the shaft orders 1, 2 and the mesh harmonics)."""
+    avg, revs = tsa(view._window[None, :], view._angle_window, TSA_POINTS)
+    if revs < 1 or not view.teeth:
+        return None
+    res = tsa_residual(avg, view.teeth)[0]
+    return {"channel": view.channel, "t_end_s": t_end, "revolutions": int(revs),
+            "angle_deg": (np.arange(TSA_POINTS) * 360.0 / TSA_POINTS).tolist(),
+            "tsa": avg[0].tolist(), "residual": res.tolist()}
+
+
+def arr_len(arr: np.ndarray) -> int:
+    return int(arr.shape[0]) if arr.ndim else 1
+
+
+def mesh_lines(shaft_hz: float, teeth: int) -> tuple[list[float], list[float]]:
+    """The mesh harmonics k z1 f_r (k = 1 .. :data:`MESH_HARMONICS`) and their sidebands
+    k z1 f_r +- n f_r (n = 1 .. :data:`SIDEBANDS`); none while the shaft rate is unknown."""
+    if not np.isfinite(shaft_hz) or shaft_hz <= 0 or teeth <= 0:
+        return [], []
+    mesh = [k * teeth * shaft_hz for k in range(1, MESH_HARMONICS + 1)]
+    side = [m + s * n * shaft_hz for m in mesh for n in range(1, SIDEBANDS + 1)
+            for s in (-1, 1)]
+    return mesh, sorted(side)
+
+
+def peaks(f: np.ndarray, a: np.ndarray, points: int) -> tuple[np.ndarray, np.ndarray]:
+    """At most ``points`` of a spectrum: the bins in groups of ceil(n / points), each
+    at its centre frequency with its largest amplitude."""
+    g = -(-f.size // points)
+    if g <= 1:
+        return f, a
+    n = f.size // g * g
+    fc = f[:n].reshape(-1, g).mean(axis=1)
+    ac = a[:n].reshape(-1, g).max(axis=1)
+    if n < f.size:                             # the last, shorter group
+        fc, ac = np.append(fc, f[n:].mean()), np.append(ac, a[n:].max())
+    return fc, ac
+
+
+def marks(f: np.ndarray, lines: list[float], height: float) -> list[float | None]:
+    """Per frequency bin: ``height`` at the bin nearest each of ``lines`` (within the
+    band), None elsewhere: a series a Plot panel draws as markers on the spectrum's own
+    frequency axis (a panel has one x axis)."""
+    out: list[float | None] = [None] * f.size
+    if f.size < 2:
+        return out
+    df = f[1] - f[0]
+    for x in lines:
+        k = int(round((x - f[0]) / df))
+        if 0 <= k < f.size:
+            out[k] = height
+    return out
+
+
+#: the SDK's logger of a client's full outbox (foxglove-sdk 0.30: send_lossy)
+SDK_DROP_LOGGER = "foxglove.websocket.connected_client.send_lossy"
+
+
+class _SlowClientCounter(logging.Handler):
+    def __init__(self, view: LiveView) -> None:
+        super().__init__(logging.INFO)
+        self.view = view
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if "full" in record.getMessage():
+            self.view.slow_client_reports += 1
+
+
+def _watch_sdk_log(handler: logging.Handler) -> None:
+    """Let the SDK's INFO lines reach Python's logging (its default level hides them) and
+    count its full-outbox reports; the root logger still shows only warnings."""
+    import foxglove
+    foxglove.set_log_level("INFO")
+    logger = logging.getLogger(SDK_DROP_LOGGER)
+    logger.setLevel(logging.INFO)
+    logger.addHandler(handler)
+
+
+def _listener(view: LiveView) -> Any:
+    """The server's callbacks (the SDK's ServerListener, its other callbacks no-ops): a
+    client subscribing to the condition gets the last one (the topic is latched on ROS)."""
+    from foxglove.websocket import ServerListener
+
+    class Listener(ServerListener):
+        def on_subscribe(self, client: Any, channel: Any) -> None:
+            view.subscribed(channel.topic, +1)
+
+        def on_unsubscribe(self, client: Any, channel: Any) -> None:
+            view.subscribed(channel.topic, -1)
+
+    return Listener()
+
+
+def _definition(type_name: str) -> bytes:
+    """The type's ros2msg text with its nested types, as the MCAP files carry it."""
+    from ..recording.schema import full_definition
+    return full_definition(type_name).encode()
