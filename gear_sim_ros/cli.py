@@ -384,8 +384,14 @@ def _run_bench(args: argparse.Namespace) -> int:
         from .apps.bench_dataset import run_dataset_benchmark
         run_dataset_benchmark(quick=args.quick)
     if args.what in ("view", "all"):
-        from .apps.bench_view import run_view_cost
-        run_view_cost(seconds=5.0 if args.quick else 20.0, rounds=1 if args.quick else 5)
+        import importlib.util
+        missing = [m for m in ("foxglove", "websockets") if importlib.util.find_spec(m) is None]
+        if missing:
+            print(f"live view benchmark skipped: it needs {' and '.join(missing)} (pip "
+                  "install 'gear_sim_ros[view]')")
+        else:
+            from .apps.bench_view import run_view_cost
+            run_view_cost(seconds=5.0 if args.quick else 20.0, rounds=1 if args.quick else 5)
     return 0
 
 

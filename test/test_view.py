@@ -1,5 +1,5 @@
 """The live view (Foxglove WebSocket server), tested with a WebSocket client written from
-the public protocol (test/foxglove_client.py): the channels and their schemas, the
+the public protocol (gear_sim_ros.view.client): the channels and their schemas, the
 indicators as the recording has them, the stream's rate, the fault seen live, the view's
 bounded queue, and a port in use."""
 
@@ -87,7 +87,7 @@ def test_the_view_serves_its_channels_and_draws_a_tone_where_it_is():
     finally:
         stats = view.close()
     for kind, name in live.TOPICS.items():
-        ch = r.channels["/" + name]
+        ch = r.channels["/" + name.lstrip("/")]
         if kind in live.CDR_TYPES:
             assert (ch["encoding"], ch["schemaEncoding"], ch["schemaName"]) == (
                 "cdr", "ros2msg", live.CDR_TYPES[kind])
@@ -99,10 +99,10 @@ def test_the_view_serves_its_channels_and_draws_a_tone_where_it_is():
             assert json.loads(ch["schema"]) == live.SCHEMAS[kind]
     spec = r.json("/gearbox/view/spectrum")[-1]
     f, a = np.array(spec["frequency_hz"]), np.array(spec["amplitude"])
-    # 1 s windows: 1 Hz bins up to 6 kHz, drawn in groups of 4 (at most 2000 points),
+    # 1 s windows: 1 Hz bins below 6 kHz, drawn in groups of 3 (2000 points),
     # each at its centre with its largest amplitude
-    group = -(-6001 // live.SPECTRUM_POINTS)
-    assert f.size <= live.SPECTRUM_POINTS and f[-1] <= live.SPECTRUM_MAX_HZ
+    group = -(-6000 // live.SPECTRUM_POINTS)
+    assert f.size == live.SPECTRUM_POINTS and f[-1] < live.SPECTRUM_MAX_HZ
     assert f[1] - f[0] == pytest.approx(group)
     assert abs(f[np.argmax(a)] - 1000.0) <= group / 2
     assert a.max() == pytest.approx(0.5, rel=1e-3)      # Hann's coherent gain taken out
@@ -122,6 +122,43 @@ def test_the_view_serves_its_channels_and_draws_a_tone_where_it_is():
     seqs = [m["seq"] for m in r.json("/gearbox/view/waveform")]
     assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))   # a fast client: no gap
     assert stats["dropped"] == 0 and stats["sent"] >= stats["received"]
+
+
+def test_the_waveform_keeps_every_sample_at_any_rate_and_block_size():
+    """48 kHz in blocks of 100 samples (stamps rounded to the nanosecond, 100 not a
+    multiple of the bucket): the waveform's messages follow each other without a gap,
+    each of at least DRAW_PERIOD_S, and their buckets hold every sample's extremes."""
+    from gear_sim_ros.table import stamp_ns
+    fs, n = 48000.0, 100
+    port = free_port()
+    view = live.LiveView("127.0.0.1", port)
+    x_all = np.random.default_rng(3).standard_normal(200 * n)
+    try:
+        result = {}
+        th = threading.Thread(target=lambda: result.setdefault("r", collect(
+            f"ws://127.0.0.1:{port}", ["/gearbox/view/waveform"], 20.0,
+            until=lambda r: len(r.messages.get("/gearbox/view/waveform", [])) >= 5)))
+        th.start()
+        time.sleep(1.5)
+        for k in range(200):
+            view.offer(live.VIBRATION, stamp_ns(k * n, fs), (x_all[k * n:(k + 1) * n], None,
+                                                            None))
+        th.join(30)
+    finally:
+        view.close()
+    msgs = result["r"].json("/gearbox/view/waveform")
+    assert len(msgs) >= 5
+    per = int(np.ceil(live.DRAW_PERIOD_S * fs / live.WAVEFORM_BUCKET))
+    # the first block sets the rate only (it is not drawn): samples from n on
+    start = n
+    for m in msgs:
+        b = len(m["min"])
+        assert b >= per and m["dt_s"] == pytest.approx(live.WAVEFORM_BUCKET / fs, rel=1e-6)
+        assert m["t0_s"] == pytest.approx(start / fs, abs=1e-9)
+        seg = x_all[start:start + b * live.WAVEFORM_BUCKET].reshape(b, -1)
+        np.testing.assert_allclose(m["min"], seg.min(axis=1))
+        np.testing.assert_allclose(m["max"], seg.max(axis=1))
+        start += b * live.WAVEFORM_BUCKET
 
 
 def test_the_tsa_channel_keeps_a_non_mesh_order_in_the_residual_and_removes_the_mesh():

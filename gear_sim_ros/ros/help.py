@@ -123,12 +123,22 @@ def add_view_options(p: argparse.ArgumentParser, alone: bool = False) -> None:
                         "(default %(default)s)")
 
 
+def check_view_options(p: argparse.ArgumentParser, ns: argparse.Namespace) -> None:
+    """The view's options without ``--view`` are a mistake: one line and exit 2."""
+    from ..view import DEFAULT_CHANNEL, DEFAULT_HOST, DEFAULT_PORT
+    defaults = {"view_host": DEFAULT_HOST, "view_port": DEFAULT_PORT,
+                "view_channel": DEFAULT_CHANNEL}
+    given = [k for k, v in defaults.items() if getattr(ns, k) != v]
+    if given and not ns.view:
+        p.error(f"--{given[0].replace('_', '-')} needs --view")
+
+
 def _port(text: str) -> int:
     """A TCP port number (argparse type: a bad one is its one-line error)."""
     try:
         port = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer in [1, 65535]") from None
     if not 1 <= port <= 65535:
         raise argparse.ArgumentTypeError(f"{port} is not allowed: must lie in [1, 65535]")
     return port

@@ -50,12 +50,13 @@ def own_options(argv: list[str], prog: str) -> tuple[argparse.Namespace, list[st
     """The pipeline's options before ``--ros-args``: ``--no-record`` and the live view's;
     returns them and ``argv`` without them (a bad value: one line and exit 2)."""
     from ..cli_parser import OneLineParser
-    from .help import add_view_options
+    from .help import add_view_options, check_view_options
     cut = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
     p = OneLineParser(prog=prog, add_help=False)
     p.add_argument("--no-record", action="store_true")
     add_view_options(p)
     ns, rest = p.parse_known_args(argv[1:cut])
+    check_view_options(p, ns)
     return ns, argv[:1] + rest + argv[cut:]
 
 

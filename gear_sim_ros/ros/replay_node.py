@@ -294,7 +294,11 @@ class ReplayNode(Node):
 
 
 def parse_args(argv: Sequence[str], prog: str = "gear-sim replay") -> argparse.Namespace:
-    return replay_parser(prog).parse_args(argv)
+    from .help import check_view_options
+    p = replay_parser(prog)
+    ns = p.parse_args(argv)
+    check_view_options(p, ns)
+    return ns
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -31,7 +31,7 @@ from ..view import live
 from .bus import LocalBus, TeePublisher
 from .messages import diagnostic_array, status
 from .qos import qos_of
-from .runner import exit_now, own_args, run
+from .runner import announce, exit_now, own_args, run
 
 NODE = "gear_viewer"
 #: the kinds the view takes from the stream, with their message classes and topics
@@ -54,6 +54,17 @@ class ViewerNode(Node):
         names = {k: self.resolve_topic_name(v) for k, v in live.TOPICS.items()}
         self._kind_of = {names[k]: k for k in STREAM_KINDS}
         self.view = live.LiveView(host, port, channel=channel, names=names)
+        try:
+            self._connect(bus, names, subscribe)
+        except BaseException:
+            self.view.close(timeout=1.0)         # the server and its thread, not left behind
+            raise
+
+    def _connect(self, bus: LocalBus | None, names: dict[str, str], subscribe: bool) -> None:
+        """The view's inputs, its /diagnostics publisher and its status timer."""
+        self._closed = False
+        self._said_no_channel = self._said_error = False
+        self._truth_ns: int | None = None
         self.account = StreamAccount()
         for kind, (cls, topic) in STREAM_KINDS.items():
             if bus is not None:
@@ -64,13 +75,9 @@ class ViewerNode(Node):
         self.pub_diag = TeePublisher(self, DiagnosticArray, T.DIAGNOSTICS.name,
                                      qos_of(T.DIAGNOSTICS), bus)
         self.create_timer(1.0, self._status, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._closed = False
-        self._said_no_channel = False
-        self._truth_ns: int | None = None
-        self.get_logger().info(
-            f"live view on {self.view.url} ({channel}'s spectrum and waveform): in Foxglove, "
-            "Open connection -> Foxglove WebSocket -> this address; import the layout "
-            f"{config_dir() / 'foxglove_layout.json'}")
+        announce(self, f"live view on {self.view.url} ({self.view.channel}'s spectrum, TSA and "
+                 "waveform): in Foxglove, Open connection -> Foxglove WebSocket -> this "
+                 f"address; import the layout {config_dir() / 'foxglove_layout.json'}")
 
     def _taker(self, kind: str) -> Callable[[Any, TeePublisher, bytes], None]:
         return lambda msg, _pub, data: self._on(kind, msg, data)
@@ -86,6 +93,17 @@ class ViewerNode(Node):
             self._on(kind, deserialize_message(data, STREAM_KINDS[kind][0]), data)
 
     def _on(self, kind: str, msg: Any, data: bytes) -> None:
+        """One message, on the stream's thread (inside the publisher's call in the
+        pipeline): whatever goes wrong here is said once and never reaches the stream."""
+        try:
+            self._take(kind, msg, data)
+        except Exception as e:
+            if not self._said_error:
+                self._said_error = True
+                self.get_logger().error(f"live view: {kind}: {type(e).__name__}: {e} (the "
+                                        "stream goes on; said once)")
+
+    def _take(self, kind: str, msg: Any, data: bytes) -> None:
         t_ns = stamp_to_ns(msg.header.stamp)
         if kind == live.DIAGNOSTICS:
             self.view.offer(kind, t_ns, bytes(data))
@@ -100,21 +118,21 @@ class ViewerNode(Node):
                 names = arr.dtype.names or ()
                 if view.channel in names:
                     x = np.array(arr[view.channel], dtype=float)
-                if "pinion_angle" in names and view.wanted(live.TSA):
-                    angle = np.array(arr["pinion_angle"], dtype=float)
                 elif not self._said_no_channel:
                     self._said_no_channel = True
                     self.get_logger().warning(
-                        f"live view: no column {view.channel!r} on the vibration stream "
-                        f"(it has {', '.join(arr.dtype.names or ())}): no spectrum, no "
-                        "waveform")
+                        f"live view: --view-channel {view.channel!r} is not a column of the "
+                        f"vibration stream (it has {', '.join(names)}): no spectrum, TSA "
+                        "or waveform")
+                if "pinion_angle" in names and view.wanted(live.TSA):
+                    angle = np.array(arr["pinion_angle"], dtype=float)
             raw = bytes(data) if view.wanted(live.VIBRATION) else None
             if x is not None or raw is not None:
                 view.offer(kind, t_ns, (x, angle, raw))
             return
         if kind == live.GROUND_TRUTH:
-            if view.wanted(kind) and (self._truth_ns is None or t_ns - self._truth_ns
-                                      >= live.DRAW_PERIOD_S * 1e9 - 1):
+            if view.wanted(kind) and (self._truth_ns is None or not 0 <= t_ns - self._truth_ns
+                                      < live.DRAW_PERIOD_S * 1e9 - 1):
                 self._truth_ns = t_ns
                 view.offer(kind, t_ns, read_table(msg)[-1:].copy())   # the block's last row
             return
@@ -131,11 +149,19 @@ class ViewerNode(Node):
         c = self.counts()
         level = "WARN" if c["dropped"] or c["gaps"] or c["slow_client_reports"] else "OK"
         st = status(f"{self.get_name()}: live view", "gearbox", level,
-                    f"{self.view.url}: {c['sent']} messages sent, {c['dropped']} of "
+                    f"{self.view.url}: {c['sent']} messages to the server, {c['dropped']} of "
                     f"{c['received']} dropped by the view's queue, "
                     f"{c['slow_client_reports']} slow-client report(s) from the server; "
                     f"stream: {self.account.describe()}", c)
         self.pub_diag.publish(diagnostic_array(self, [st]))
+
+    def abandon(self) -> int:
+        """Another node of the process refused its input before anything ran: stop the
+        server quietly (the error is the one line)."""
+        if not self._closed:
+            self._closed = True
+            self.view.close(timeout=1.0)
+        return 2
 
     def close(self) -> int:
         if not self._closed:

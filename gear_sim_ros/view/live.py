@@ -23,10 +23,11 @@ Channels (topic names as on ROS; JSON with a JSON schema unless said):
   Foxglove's diagnostics panels;
 * ``/gearbox/view/spectrum``: every :data:`SPECTRUM_HOP_S` the amplitude spectrum
   (Hann, :data:`SPECTRUM_WINDOW_S` of samples) of the chosen channel up to
-  :data:`SPECTRUM_MAX_HZ`, with the mesh harmonics and their first sidebands at the
-  shaft rate of the last condition (``frequency_hz``, ``amplitude``, ``mesh_hz``,
-  ``sidebands_hz``, and ``mesh_mark``, ``sideband_mark``: the same lines as markers on
-  the spectrum's frequency axis);
+  :data:`SPECTRUM_MAX_HZ` in :data:`SPECTRUM_POINTS` points, with the mesh harmonics
+  and their sidebands at the shaft rate of the last condition (:data:`SIDEBANDS` each
+  side; ``frequency_hz``, ``amplitude``, ``mesh_hz``, ``sidebands_hz``, and
+  ``mesh_mark``, ``sideband_mark``: the same lines as markers on the spectrum's
+  frequency axis);
 * ``/gearbox/view/waveform``: the chosen channel as the minimum and the maximum over
   buckets of :data:`WAVEFORM_BUCKET` samples (what a screen can draw; a plain decimation
   would alias), every bucket, in messages of :data:`DRAW_PERIOD_S` of samples;
@@ -34,7 +35,7 @@ Channels (topic names as on ROS; JSON with a JSON schema unless said):
   time-synchronous average of the same window over the pinion's revolutions (its exact
   angle, from the stream), and its residual (without the shaft orders 1, 2 and the mesh
   harmonics: what NA4 reads), at :data:`TSA_POINTS` a turn;
-* ``/gearbox/view/stats``: once a second, what the view received, sent and dropped.
+* ``/gearbox/view/stats``: once a second (wall time), what the view received, sent and dropped.
 
 The SDK keeps a bounded queue per client too (``message_backlog_size``) and drops the
 oldest for a slow client. ``foxglove-sdk`` 0.30 does not count those drops; it says
@@ -49,6 +50,7 @@ from __future__ import annotations
 import logging
 import socket
 import threading
+import time
 from collections import deque
 from typing import Any
 
@@ -67,7 +69,9 @@ POLL_S = 0.02
 #: per-client backlog of the SDK's server, messages (its default is 1024)
 CLIENT_BACKLOG = 4096
 SPECTRUM_WINDOW_S = 1.0
-SPECTRUM_HOP_S = 0.5
+#: a spectrum (and a TSA) every second: at 0.5 s the view cost the pipeline about 1.3
+#: times as much
+SPECTRUM_HOP_S = 1.0
 SPECTRUM_MAX_HZ = 6000.0
 #: at most this many points per spectrum message: the bins are taken in groups, each
 #: drawn at its centre with its largest amplitude (a peak is never lost; a screen shows
@@ -78,14 +82,14 @@ MESH_HARMONICS = 3
 SIDEBANDS = 3
 WAVEFORM_BUCKET = 16
 #: points per revolution of the TSA channel, and its rate: every TSA_EVERY-th spectrum
-#: window (once a second: the TSA costs twice the spectrum)
+#: window
 TSA_POINTS = 512
-TSA_EVERY = 2
+TSA_EVERY = 1
 #: the waveform and the ground truth go out at most this often [s] (20 a second: what a
 #: plot redraws; the waveform's buckets of the blocks between are all in the message)
 DRAW_PERIOD_S = 0.05
 
-#: the view's channels by kind: the four it takes from the stream, then its own
+#: the view's channels by kind: the five it takes from the stream, then its own
 VIBRATION, INDICATORS, CONDITION, GROUND_TRUTH, DIAGNOSTICS = "vibration", "indicators", \
     "condition", "ground_truth", "diagnostics"
 SPECTRUM, WAVEFORM, TSA, STATS = "spectrum", "waveform", "tsa", "stats"
@@ -132,17 +136,26 @@ SCHEMAS = {
 }
 
 
-def port_free(host: str, port: int) -> bool:
-    """True if a TCP server could listen on ``host``:``port`` now (with SO_REUSEADDR, as
-    the SDK's server binds: a closed connection's TIME_WAIT does not hold the port, a
-    listening server does)."""
-    s = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
+def port_problem(host: str, port: int) -> str | None:
+    """Why a TCP server could not listen on ``host``:``port`` now (None: it could). With
+    SO_REUSEADDR, as the SDK's server binds: a closed connection's TIME_WAIT does not
+    hold the port, a listening server does."""
+    import errno
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except OSError as e:
+        return f"view host {host!r} is not an address of this machine ({e.strerror or e})"
+    family, _, _, _, addr = infos[0]
+    s = socket.socket(family, socket.SOCK_STREAM)
     s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     try:
-        s.bind((host, port))
-        return True
-    except OSError:
-        return False
+        s.bind(addr)
+        return None
+    except OSError as e:
+        if e.errno == errno.EADDRINUSE:
+            return (f"view port {port} on {host} is in use (another viewer or a "
+                    "foxglove_bridge?): give another with --view-port")
+        return f"cannot listen on {host}:{port}: {e.strerror or e} (give --view-host)"
     finally:
         s.close()
 
@@ -185,14 +198,14 @@ class LiveView:
                             "'gear_sim_ros[view]' (or foxglove-sdk)") from None
         if not 0 < int(port) < 65536:
             raise ViewError(f"view port = {port} is not allowed: must lie in [1, 65535]")
-        if not port_free(host, port):
-            raise ViewError(f"view port {port} on {host} is in use (another viewer or a "
-                            "foxglove_bridge?): give another with --view-port")
+        problem = port_problem(host, int(port))
+        if problem:
+            raise ViewError(problem)
         self.host, self.channel = host, channel
         self.teeth: int | None = None
         self.sample_rate: float | None = None
         self._last_block: tuple[int, int] | None = None        # (stamp, samples)
-        self.names = {k: (names or {}).get(k, "/" + v) for k, v in TOPICS.items()}
+        self.names = {k: (names or {}).get(k, "/" + v.lstrip("/")) for k, v in TOPICS.items()}
         # before the server: its callbacks use them
         self._kind_of_topic = {v: k for k, v in self.names.items()}
         #: clients subscribed, per channel (the server's callbacks)
@@ -230,9 +243,11 @@ class LiveView:
         self._angle_window = np.zeros(0)
         self._windows = 0
         self._shaft_hz = float("nan")
-        self._last_stats_ns: int | None = None
-        #: the waveform message being filled: [first stamp, span ns, minima, maxima]
+        self._last_stats: float | None = None
+        #: the waveform message being filled: [first stamp, samples, minima, maxima], and
+        #: the samples of a part bucket
         self._wave: list | None = None
+        self._wave_rest = np.zeros(0)
         #: the last condition (it is latched on ROS): sent again when a client subscribes
         self._last_condition: tuple[int, dict] | None = None
         self._thread = threading.Thread(target=self._run, name="gear_sim_ros live view",
@@ -241,16 +256,18 @@ class LiveView:
 
     @property
     def url(self) -> str:
-        return f"ws://{self.host}:{self.port}"
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"ws://{host}:{self.port}"
 
     # --- the stream's side: never waits ---------------------------------------------
     def offer(self, kind: str, t_ns: int, item: Any) -> None:
         """Queue ``item`` of ``kind``: a decoded table (a structured array; of the ground
-        truth, the rows to draw), for the vibration ``(samples of the view's channel or
-        None, CDR bytes or None)`` (what :meth:`wanted` asks for), for /diagnostics its
-        CDR bytes. The oldest is dropped when full. It does not wake the view's thread,
-        which takes what is queued every :data:`POLL_S` (a wake-up per message cost the
-        stream more than the view's own work)."""
+        truth, the rows to draw), for the vibration ``(samples of the view's channel,
+        the pinion's angle, CDR bytes)``, each None when no client asks for it
+        (:meth:`wanted`, :meth:`wants_samples`), for /diagnostics its CDR bytes. The
+        oldest is dropped when full. It does not wake the view's thread, which takes what
+        is queued every :data:`POLL_S` (a wake-up per message cost the stream more than
+        the view's own work)."""
         with self._cond:
             if self._closed:
                 return
@@ -304,7 +321,8 @@ class LiveView:
             with self._cond:
                 self._subscribers[kind] = max(0, self._subscribers.get(kind, 0) + change)
                 if kind == CONDITION and change > 0 and not self._closed:
-                    self._queue.append(("resend", 0, None))    # not the stream's: not counted
+                    # first (not the stream's: not counted, and never dropped)
+                    self._queue.appendleft(("resend", 0, None))
 
     def _log(self, topic: str, t_ns: int, msg: Any) -> None:
         if isinstance(msg, dict):
@@ -342,36 +360,70 @@ class LiveView:
                 self._log(CONDITION, t_ns, row)
         elif topic == GROUND_TRUTH and arr_len(item) and self.wanted(GROUND_TRUTH):
             self._log(GROUND_TRUTH, t_ns, _row(item, arr_len(item) - 1))
-        if self._last_stats_ns is None or t_ns - self._last_stats_ns >= 1_000_000_000:
-            self._last_stats_ns = t_ns
-            self._log(STATS, t_ns, self.stats())
+        # once a second of wall time (the stream's stamps and /diagnostics' clock differ)
+        now = time.monotonic()
+        if self._last_stats is None or now - self._last_stats >= 1.0:
+            self._last_stats = now
+            self._log(STATS, time.time_ns(), self.stats())
 
     def _tsa(self, t_ns: int, t_end: float) -> None:
         msg = _tsa_message(self, t_end)
         if msg is not None:
             self._log(TSA, t_ns, msg)
 
-    def _vibration(self, t_ns: int, x: np.ndarray, angle: np.ndarray | None = None) -> None:
-        last, self._last_block = self._last_block, (t_ns, x.size)
-        if self.sample_rate is None:
-            if last is None or t_ns <= last[0]:
-                return                         # the rate from two blocks' stamps
-            self.sample_rate = float(round(last[1] * 1e9 / (t_ns - last[0]), 3))
-        n_b = x.size // WAVEFORM_BUCKET * WAVEFORM_BUCKET
-        if n_b and self.wanted(WAVEFORM):
-            b = x[:n_b].reshape(-1, WAVEFORM_BUCKET)
-            if self._wave is None or self._wave[0] + self._wave[1] != t_ns:
-                self._wave = [t_ns, 0, [], []]      # a new message (or a gap: start again)
+    def _waveform(self, t_ns: int, x: np.ndarray) -> None:
+        """Buckets of :data:`WAVEFORM_BUCKET` samples, a part bucket carried to the next
+        block; a message once it spans :data:`DRAW_PERIOD_S`."""
+        assert self.sample_rate is not None
+        rest = self._wave_rest
+        y = np.concatenate([rest, x]) if rest.size else x
+        n_b = y.size // WAVEFORM_BUCKET * WAVEFORM_BUCKET
+        self._wave_rest = y[n_b:].copy()
+        if self._wave is None:
+            # the first bucket starts with the carried samples
+            self._wave = [t_ns - int(round(rest.size * 1e9 / self.sample_rate)), 0, [], []]
+        if n_b:
+            b = y[:n_b].reshape(-1, WAVEFORM_BUCKET)
             self._wave[2].append(b.min(axis=1))
             self._wave[3].append(b.max(axis=1))
-            self._wave[1] = t_ns + int(round(x.size * 1e9 / self.sample_rate)) - self._wave[0]
-            if self._wave[1] >= DRAW_PERIOD_S * 1e9 - 1:
-                t0, _, lo, hi = self._wave
-                self._log(WAVEFORM, t0, {"channel": self.channel, "t0_s": t0 * 1e-9,
-                                         "dt_s": WAVEFORM_BUCKET / self.sample_rate,
-                                         "min": np.concatenate(lo).tolist(),
-                                         "max": np.concatenate(hi).tolist()})
-                self._wave = None
+            self._wave[1] += n_b
+        if self._wave[1] >= DRAW_PERIOD_S * self.sample_rate:
+            t0, _, lo, hi = self._wave
+            self._log(WAVEFORM, t0, {"channel": self.channel, "t0_s": t0 * 1e-9,
+                                     "dt_s": WAVEFORM_BUCKET / self.sample_rate,
+                                     "min": np.concatenate(lo).tolist(),
+                                     "max": np.concatenate(hi).tolist()})
+            self._wave = None
+
+    def _restart_samples(self) -> None:
+        """Forget the samples held for the spectrum, the TSA and the waveform (after a gap,
+        a loop or a time nobody looked: a window must be contiguous)."""
+        self._samples, self._angles, self._buffered = [], [], 0
+        self._window, self._angle_window = np.zeros(0), np.zeros(0)
+        self._wave, self._wave_rest = None, np.zeros(0)
+
+    def _contiguous(self, t_ns: int, n: int) -> bool:
+        """Whether this block follows the last one without a gap; the sample rate from two
+        blocks that follow each other (the first pair, and again after any gap)."""
+        last, self._last_block = self._last_block, (t_ns, n)
+        if last is None or t_ns <= last[0]:
+            return False                       # the first block, or the stream restarted
+        rate = last[1] * 1e9 / (t_ns - last[0])
+        if self.sample_rate is not None and abs(rate / self.sample_rate - 1.0) < 1e-3:
+            return True
+        if self.sample_rate is None:
+            self.sample_rate = rate            # the next pair confirms it
+            return True
+        self.sample_rate = None                # a gap: the rate again from the next pair
+        return False
+
+    def _vibration(self, t_ns: int, x: np.ndarray, angle: np.ndarray | None = None) -> None:
+        if not self._contiguous(t_ns, x.size):
+            self._restart_samples()
+        if self.sample_rate is None:
+            return
+        if self.wanted(WAVEFORM):
+            self._waveform(t_ns, x)
         self._samples.append(x)
         self._angles.append(angle if angle is not None else np.full(x.size, np.nan))
         self._buffered += x.size
@@ -392,7 +444,7 @@ class LiveView:
         if not self.wanted(SPECTRUM):
             return
         f, a = amplitude_spectrum(self._window, self.sample_rate)
-        keep = f <= SPECTRUM_MAX_HZ
+        keep = f < SPECTRUM_MAX_HZ
         mesh, sidebands = mesh_lines(self._shaft_hz, self.teeth or 0)
         f, a = peaks(f[keep], a[keep], SPECTRUM_POINTS)
         self._log(SPECTRUM, t_ns, {"channel": self.channel, "t_end_s": t_end,
@@ -473,10 +525,10 @@ class _SlowClientCounter(logging.Handler):
 
 
 def _watch_sdk_log(handler: logging.Handler) -> None:
-    """Let the SDK's INFO lines reach Python's logging (its default level hides them) and
-    count its full-outbox reports; the root logger still shows only warnings."""
-    import foxglove
-    foxglove.set_log_level("INFO")
+    """Count the SDK's full-outbox reports: its logger at INFO with our handler (the SDK
+    hands its log lines to Python's logging; the root logger is left alone, so nothing
+    else is printed; ``foxglove.set_log_level`` is not called: it would configure the
+    root logger)."""
     logger = logging.getLogger(SDK_DROP_LOGGER)
     logger.setLevel(logging.INFO)
     logger.addHandler(handler)
