@@ -30,11 +30,10 @@ def cli_reference() -> str:
     """``--help`` of every command, in the order ``gear-sim --help`` lists them."""
     os.environ["COLUMNS"] = "100"          # argparse wraps at the terminal's width
     from gear_sim_ros import cli
-    from gear_sim_ros.ros.help import NODE_COMMANDS, node_help, replay_parser, view_parser
+    from gear_sim_ros.ros.help import NODE_COMMANDS, PARSERS, node_help
     out = ["```text", cli_main_help(), "```", ""]
     for name in NODE_COMMANDS:
-        parsers = {"replay": replay_parser, "view": view_parser}
-        text = parsers[name]().format_help() if name in parsers else node_help(name)
+        text = PARSERS[name]().format_help() if name in PARSERS else node_help(name)
         out += [f"## gear-sim {name}", "", "```text", text.rstrip(), "```", ""]
     for name, (help_, build, _run) in cli.COMMANDS.items():
         p = cli.OneLineParser(prog=f"gear-sim {name}", description=help_)

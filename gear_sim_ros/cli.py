@@ -462,13 +462,10 @@ def split_ros_args(args: list) -> tuple[list, list]:
 
 def _run_node(name: str, rest: list) -> int:
     import importlib
-    if name == "replay" and (not rest or rest[:1] in (["-h"], ["--help"])):
-        from .ros.help import replay_parser
-        replay_parser().parse_args(rest[:1])      # --help, or the missing file's one line
-        return 0
-    if name == "view" and rest[:1] in (["-h"], ["--help"]):
-        from .ros.help import view_parser
-        view_parser().parse_args(rest[:1])
+
+    from .ros.help import PARSERS
+    if name in PARSERS and (rest[:1] in (["-h"], ["--help"]) or (name == "replay" and not rest)):
+        PARSERS[name]().parse_args(rest[:1])      # --help, or the missing file's one line
         return 0
     if rest[:1] in (["-h"], ["--help"]):
         print(node_help(name))

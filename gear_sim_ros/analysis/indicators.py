@@ -131,13 +131,14 @@ def _orders_removed(avg: np.ndarray, keep_mask: np.ndarray,
     return np.fft.irfft(spec, avg.shape[-1], axis=-1)
 
 
-def tsa_residual(avg: np.ndarray, z1: int) -> np.ndarray:
+def tsa_residual(avg: np.ndarray, z1: int, spec: np.ndarray | None = None) -> np.ndarray:
     """The residual of a TSA (..., points_per_rev): without its mean, the shaft orders 1
-    and 2 and the mesh harmonics (NA4's, :func:`tsa_metrics`)."""
+    and 2 and the mesh harmonics (NA4's, :func:`tsa_metrics`); ``spec``: its rfft, if
+    known."""
     orders = np.arange(avg.shape[-1] // 2 + 1)
     mesh = (orders % z1 == 0) & (orders > 0)
     shaft = (orders >= 1) & (orders <= 2)
-    return _orders_removed(avg, ~(mesh | shaft) & (orders > 0))
+    return _orders_removed(avg, ~(mesh | shaft) & (orders > 0), spec)
 
 
 def tsa_metrics(avg: np.ndarray, z1: int, n_harmonics: int = 3,
@@ -152,7 +153,7 @@ def tsa_metrics(avg: np.ndarray, z1: int, n_harmonics: int = 3,
     # keep everything but the regular components -> difference signal
     spec = np.fft.rfft(avg, axis=-1)
     difference = _orders_removed(avg, ~regular & (orders > 0), spec)
-    residual = _orders_removed(avg, ~(mesh | shaft) & (orders > 0), spec)
+    residual = tsa_residual(avg, z1, spec)
     regular_sig = _orders_removed(avg, mesh | first_sb, spec)
     spec_amp = np.abs(spec) * 2 / n
     mesh_sum = spec_amp[..., mesh][..., :n_harmonics].sum(axis=-1)

@@ -331,6 +331,11 @@ class SensorChain:
         # tacho: (the last turn count, the level, substeps so far, pending edges)
         self._tacho_state: np.ndarray | None = None
         self._pending = np.zeros((64, 2))        # (time in substeps, +-1)
+        t = params.tacho
+        sigma = t.jitter_us * 1e-6 * sample_rate * substeps                 # in substeps
+        #: the tacho kernel's arguments: pulses, duty, sigma and shift in substeps, level
+        self._tacho_args = np.array([float(t.pulses_per_rev), t.duty, sigma,
+                                     _JITTER_CLIP * sigma, t.level_v])
         self.clipped_samples = 0
         #: per output sample of the last block: 1 where the DAQ clipped a substep of it
         self.last_clipped = np.zeros(0)
@@ -410,16 +415,14 @@ class SensorChain:
         v *= self._gain[:, None]
 
     def _start_tacho(self, turns0: float) -> np.ndarray:
-        """The tacho's state at its first substep (the level the angle gives), and its
-        kernel's arguments (pulses, duty, sigma and shift in substeps, level)."""
+        """The tacho's state at its first substep (the level the angle gives); returns its
+        kernel's arguments (:attr:`_tacho_args`)."""
         t = self.params.tacho
         if self._tacho_state is None:
             c0 = float(turns0) * t.pulses_per_rev
             high = (c0 - math.floor(c0)) < t.duty
             self._tacho_state = np.array([c0, t.level_v if high else 0.0, -1.0, 0.0])
-        sigma = t.jitter_us * 1e-6 * self.sample_rate * self.substeps      # in substeps
-        return np.array([float(t.pulses_per_rev), t.duty, sigma, _JITTER_CLIP * sigma,
-                         t.level_v])
+        return self._tacho_args
 
     def tacho_signal(self, turns: np.ndarray) -> np.ndarray:
         """The tacho's level [V] at the substep rate: the mean over each substep's

@@ -38,8 +38,6 @@ NODE_COMMANDS = {
              "WebSocket (gear-sim view [--view-host H] [--view-port P] [--view-channel C])",
              "gear_sim_ros.ros.view"),
 }
-#: the commands whose own arguments an argparse parser documents (their --help)
-PARSED_COMMANDS = ("replay", "view")
 
 
 
@@ -119,16 +117,14 @@ def add_view_options(p: argparse.ArgumentParser, alone: bool = False) -> None:
     p.add_argument("--view-port", type=_port, default=DEFAULT_PORT, metavar="PORT",
                    help="the live view's port, 1 to 65535 (default %(default)s)")
     p.add_argument("--view-channel", default=DEFAULT_CHANNEL, metavar="COLUMN",
-                   help="the vibration column whose spectrum and waveform the view draws "
-                        "(default %(default)s)")
+                   help="the vibration column whose spectrum, TSA and waveform the view "
+                        "draws (default %(default)s)")
 
 
 def check_view_options(p: argparse.ArgumentParser, ns: argparse.Namespace) -> None:
     """The view's options without ``--view`` are a mistake: one line and exit 2."""
-    from ..view import DEFAULT_CHANNEL, DEFAULT_HOST, DEFAULT_PORT
-    defaults = {"view_host": DEFAULT_HOST, "view_port": DEFAULT_PORT,
-                "view_channel": DEFAULT_CHANNEL}
-    given = [k for k, v in defaults.items() if getattr(ns, k) != v]
+    given = [k for k in ("view_host", "view_port", "view_channel")
+             if getattr(ns, k) != p.get_default(k)]
     if given and not ns.view:
         p.error(f"--{given[0].replace('_', '-')} needs --view")
 
@@ -149,7 +145,7 @@ def view_parser(prog: str = "gear-sim view") -> OneLineParser:
     p = OneLineParser(prog=prog, description="Serve a running stream (a simulator, a "
                       "pipeline or a replay in another process, in the same ROS domain) "
                       "to Foxglove: its ROS topics, the indicators and the condition as "
-                      "plottable channels, a spectrum and a waveform of one column, "
+                      "plottable channels, a spectrum, a TSA and a waveform of one column, "
                       "/diagnostics. It subscribes without flow control, so it never holds "
                       "the stream up; blocks it misses are counted. In Foxglove: Open "
                       "connection -> Foxglove WebSocket -> ws://HOST:PORT; the layout is "
@@ -177,3 +173,7 @@ def replay_parser(prog: str = "gear-sim replay") -> OneLineParser:
                         "diagnostics, the recorder, detectors that acknowledge)")
     add_view_options(p)
     return p
+
+
+#: the commands whose own arguments an argparse parser documents (their --help)
+PARSERS = {"replay": replay_parser, "view": view_parser}

@@ -132,7 +132,7 @@ SCHEMAS = {
         "residual": _ARRAY}),
     STATS: _number_schema("gear_sim_ros live view: received, sent, dropped", {
         "received": {"type": "integer"}, "sent": {"type": "integer"},
-        "dropped": {"type": "integer"}}),
+        "dropped": {"type": "integer"}, "slow_client_reports": {"type": "integer"}}),
 }
 
 
@@ -236,23 +236,29 @@ class LiveView:
                                                          data=_definition(type_name)),
                 message_encoding="cdr", context=self._ctx)
         self._seq = dict.fromkeys(self._channels, 0)
-        self._samples: list[np.ndarray] = []       # the chosen channel, since the last spectrum
-        self._buffered = 0
-        self._window = np.zeros(0)
-        self._angles: list[np.ndarray] = []
-        self._angle_window = np.zeros(0)
+        self._restart_samples()
         self._windows = 0
         self._shaft_hz = float("nan")
         self._last_stats: float | None = None
-        #: the waveform message being filled: [first stamp, samples, minima, maxima], and
-        #: the samples of a part bucket
-        self._wave: list | None = None
-        self._wave_rest = np.zeros(0)
         #: the last condition (it is latched on ROS): sent again when a client subscribes
         self._last_condition: tuple[int, dict] | None = None
         self._thread = threading.Thread(target=self._run, name="gear_sim_ros live view",
                                         daemon=True)
         self._thread.start()
+
+    def _restart_samples(self) -> None:
+        """Forget the samples held for the spectrum, the TSA and the waveform (after a gap,
+        a loop or a time nobody looked: a window must be contiguous)."""
+        #: the chosen channel and the pinion's angle since the last spectrum, and the
+        #: window of the last one
+        self._samples: list[np.ndarray] = []
+        self._angles: list[np.ndarray] = []
+        self._buffered = 0
+        self._window, self._angle_window = np.zeros(0), np.zeros(0)
+        #: the waveform message being filled: [first stamp, samples, minima, maxima], and
+        #: the samples of a part bucket
+        self._wave: list | None = None
+        self._wave_rest = np.zeros(0)
 
     @property
     def url(self) -> str:
@@ -367,9 +373,17 @@ class LiveView:
             self._log(STATS, time.time_ns(), self.stats())
 
     def _tsa(self, t_ns: int, t_end: float) -> None:
-        msg = _tsa_message(self, t_end)
-        if msg is not None:
-            self._log(TSA, t_ns, msg)
+        """The TSA of the window over the pinion's revolutions (:data:`TSA_POINTS` a
+        turn) and its residual (NA4's: without the shaft orders 1, 2 and the mesh
+        harmonics)."""
+        avg, revs = tsa(self._window[None, :], self._angle_window, TSA_POINTS)
+        if revs < 1 or not self.teeth:
+            return
+        self._log(TSA, t_ns, {"channel": self.channel, "t_end_s": t_end,
+                              "revolutions": int(revs),
+                              "angle_deg": (np.arange(TSA_POINTS) * 360.0 / TSA_POINTS).tolist(),
+                              "tsa": avg[0].tolist(),
+                              "residual": tsa_residual(avg, self.teeth)[0].tolist()})
 
     def _waveform(self, t_ns: int, x: np.ndarray) -> None:
         """Buckets of :data:`WAVEFORM_BUCKET` samples, a part bucket carried to the next
@@ -394,13 +408,6 @@ class LiveView:
                                      "min": np.concatenate(lo).tolist(),
                                      "max": np.concatenate(hi).tolist()})
             self._wave = None
-
-    def _restart_samples(self) -> None:
-        """Forget the samples held for the spectrum, the TSA and the waveform (after a gap,
-        a loop or a time nobody looked: a window must be contiguous)."""
-        self._samples, self._angles, self._buffered = [], [], 0
-        self._window, self._angle_window = np.zeros(0), np.zeros(0)
-        self._wave, self._wave_rest = None, np.zeros(0)
 
     def _contiguous(self, t_ns: int, n: int) -> bool:
         """Whether this block follows the last one without a gap; the sample rate from two
@@ -452,18 +459,6 @@ class LiveView:
                                    "mesh_hz": mesh, "sidebands_hz": sidebands,
                                    "mesh_mark": marks(f, mesh, float(a.max())),
                                    "sideband_mark": marks(f, sidebands, float(a.max()))})
-
-
-def _tsa_message(view: LiveView, t_end: float) -> dict | None:
-    """The TSA of the window over the pinion's revolutions (:data:`TSA_POINTS` a turn)
-    and its residual (NA4's: without the shaft orders 1, 2 and the mesh harmonics)."""
-    avg, revs = tsa(view._window[None, :], view._angle_window, TSA_POINTS)
-    if revs < 1 or not view.teeth:
-        return None
-    res = tsa_residual(avg, view.teeth)[0]
-    return {"channel": view.channel, "t_end_s": t_end, "revolutions": int(revs),
-            "angle_deg": (np.arange(TSA_POINTS) * 360.0 / TSA_POINTS).tolist(),
-            "tsa": avg[0].tolist(), "residual": res.tolist()}
 
 
 def arr_len(arr: np.ndarray) -> int:
