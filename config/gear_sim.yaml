@@ -37,6 +37,20 @@ gear_simulator:
     pitting_pit_mm: 0.5     # a pit's side (a fraction of a millimetre: macropitting)
     pitting_depth_um: 50.0  # more than twice the static deflection
     pitting_seed: 0         # the pits' draw
+    # localized bearing defects (docs: the model, bearing faults); width 0: none
+    outer_race_width_mm: 0.0     # in the rolling direction; CWRU's seeded faults are 0.18 to 0.71 mm
+    outer_race_depth_um: 100.0   # an element drops less where the surfaces' gap meets the edges first
+    outer_race_bearing: pinion_a # pinion_a | pinion_b | gear_a | gear_b
+    outer_race_angle_deg: 0.0    # from the load zone's centre (the most loaded point)
+    inner_race_width_mm: 0.0
+    inner_race_depth_um: 100.0
+    inner_race_bearing: pinion_a
+    element_defect_width_mm: 0.0
+    element_defect_depth_um: 100.0
+    element_defect_bearing: pinion_a
+    bearing_jitter: 0.01         # of each impact interval (Randall and Antoni 2011: about 1 %)
+    bearing_slip: 0.0            # mean cage slip: none unless asked for (real bearings 0.01 to 0.02)
+    bearing_seed: 0              # the jitter's draw
     # non-stationary operation (docs: non-stationary operation); all 0: a constant operating point
     speed_ramp_s: 0.0               # a speed_rpm change steps the set point (today's drive); a run-up is a scenario step {speed_rpm: 3000, speed_ramp_s: 10}
     speed_fluctuation_rpm: 0.0      # no set-point fluctuation unless asked for
@@ -76,6 +90,14 @@ gear_simulator:
       # Table 1's mass on its pitch radius (7.45e-4 and 3.15e-4), which the simulator node
       # declares as its value; give a number here to override it
       speed_control_bandwidth_hz: 2.0  # motor drive's PI speed loop: far below f_r, holds the mean speed
+      # the four physical bearings (pinion_a, pinion_b, gear_a, gear_b: docs: the model, bearing faults), one geometry: the SKF 6205 deep-groove ball bearing of the Case Western Reserve University bearing data
+      bearing_elements: 9              # balls
+      bearing_element_diameter_mm: 7.94   # 5/16 in
+      bearing_pitch_diameter_mm: 39.04
+      bearing_contact_angle_deg: 0.0   # deep groove; the helical thrust would raise it by some degrees with clearance (not modelled: docs)
+      bearing_bore_mm: 25.0            # the shaft seat
+      bearing_a_mm: 50.0               # bearing a (drive side) from the gear's mid-plane: assumed, the gear centred between its bearings
+      bearing_b_mm: 50.0               # bearing b (far side)
 
     # --- the gear pair as manufactured (docs: the model, real gears) ------------------------
     gears:

@@ -8,7 +8,10 @@ physics of each is in :mod:`gear_sim_ros.physics` (docs: the model, faults):
   parameter table of :mod:`.parameters` (the paper's fault, older than the catalogue);
 * ``root_crack`` (``crack_*``): :mod:`gear_sim_ros.physics.crack`;
 * ``spall`` (``spall_*``) and ``pitting`` (``pitting_*``): flank area removed from the
-  contact lines, :mod:`gear_sim_ros.physics.flank`.
+  contact lines, :mod:`gear_sim_ros.physics.flank`;
+* ``outer_race``, ``inner_race``, ``rolling_element`` (``outer_race_*``, ``inner_race_*``,
+  ``element_defect_*``, ``bearing_*``): localized bearing defects,
+  :mod:`gear_sim_ros.physics.bearings`.
 """
 
 from __future__ import annotations
@@ -17,6 +20,27 @@ import math
 from typing import Any
 
 from .paramspec import ParamSpec
+
+#: the physical bearings (:mod:`gear_sim_ros.physics.bearings`): a and b on the input
+#: (pinion) and the output (gear) shaft
+BEARINGS = ("pinion_a", "pinion_b", "gear_a", "gear_b")
+
+
+def _defect_specs(kind: str, what: str) -> tuple[ParamSpec, ...]:
+    """A bearing defect's width (its amount), depth and bearing."""
+    return (
+        ParamSpec(f"{kind}_width_mm", float, f"width of a defect on {what} of bearing "
+                  f"{kind}_bearing, in the rolling direction, mm (0: none); at most half the "
+                  "element pitch (the error names it)", 0.0, 10.0, unit="mm", si=1e-3,
+                  field=f"{kind}_width"),
+        ParamSpec(f"{kind}_depth_um", float, f"depth of the defect on {what}, um; an "
+                  "element drops into it by at most this, less where the surfaces' gap "
+                  "meets the defect's edges first", 0.0, 5000.0, unit="um", si=1e-6,
+                  field=f"{kind}_depth", low_open=True),
+        ParamSpec(f"{kind}_bearing", str, f"the bearing with the defect on {what}: "
+                  + " | ".join(BEARINGS), choices=BEARINGS, field=f"{kind}_bearing"),
+    )
+
 
 #: the parameters of the faults after the paper's breakage, in the condition's table
 FAULT_PARAMS = (
@@ -74,12 +98,31 @@ FAULT_PARAMS = (
               si=1e-6, field="pitting_depth", low_open=True),
     ParamSpec("pitting_seed", int, "seed of the pits' draw (each tooth its own)", 0,
               2 ** 31 - 1, field="pitting_seed"),
+    # --- localized bearing defects (docs: the model, bearing faults) ---
+    *(spec for kind, what in (("outer_race", "the outer race"), ("inner_race", "the inner race"),
+                              ("element_defect", "one rolling element"))
+      for spec in _defect_specs(kind, what)),
+    ParamSpec("outer_race_angle_deg", float, "position of the outer-race defect from the "
+              "centre of its bearing's load zone, deg (0: the most loaded point; beyond "
+              "+-90 the zone's elements never press on it)", -180.0, 180.0, unit="deg",
+              si=math.pi / 180.0, field="outer_race_angle"),
+    ParamSpec("bearing_jitter", float, "standard deviation of the interval between a bearing "
+              "defect's impacts, as a fraction of the interval (Randall and Antoni 2011: "
+              "about 0.01)", 0.0, 0.1, field="bearing_jitter"),
+    ParamSpec("bearing_slip", float, "mean slip of the cage (and the elements' spin) against "
+              "rolling without slip, as a fraction (real bearings: 0.01 to 0.02)", 0.0, 0.1,
+              field="bearing_slip"),
+    ParamSpec("bearing_seed", int, "seed of the impacts' jitter", 0, 2 ** 31 - 1,
+              field="bearing_seed"),
 )
 
 #: the fault catalogue: each fault family by name, with the condition parameter that is
 #: its amount (0: absent). Several may be present at once (docs: the model, faults)
 FAULTS = {"breakage": "severity", "root_crack": "crack_depth_mm", "spall": "spall_length_mm",
-          "pitting": "pitting_level"}
+          "pitting": "pitting_level", "outer_race": "outer_race_width_mm",
+          "inner_race": "inner_race_width_mm", "rolling_element": "element_defect_width_mm"}
+#: the bearing faults of the catalogue
+BEARING_FAULTS = ("outer_race", "inner_race", "rolling_element")
 #: a second parameter a fault needs above 0 to be present (a crack across none of the
 #: face, a spall of no width)
 FAULT_NEEDS = {"root_crack": "crack_extent", "spall": "spall_width_mm"}
@@ -121,4 +164,7 @@ def ideal_gears_only(fault: str) -> str:
 #: a dataset manifest's column of each fault's amount at each of a case's onsets
 ONSET_KEYS = {"severity": "onset_severities", "crack_depth_mm": "onset_crack_depths_mm",
               "spall_length_mm": "onset_spall_lengths_mm",
-              "pitting_level": "onset_pitting_levels"}
+              "pitting_level": "onset_pitting_levels",
+              "outer_race_width_mm": "onset_outer_race_widths_mm",
+              "inner_race_width_mm": "onset_inner_race_widths_mm",
+              "element_defect_width_mm": "onset_element_defect_widths_mm"}

@@ -177,6 +177,25 @@ MODEL = (
     ParamSpec("model.speed_control_bandwidth_hz", float, "bandwidth of the motor drive's "
               "PI speed loop, Hz", 0.01, 50.0, read_only=True, unit="Hz",
               field="speed_control_bandwidth_hz"),
+    # the physical bearings (docs: the model, bearing faults): one geometry for all four
+    ParamSpec("model.bearing_elements", int, "rolling elements per bearing", 3, 60,
+              read_only=True, field="bearing_elements"),
+    ParamSpec("model.bearing_element_diameter_mm", float, "rolling element diameter, mm",
+              0.5, 200.0, read_only=True, unit="mm", si=1e-3, field="bearing_element_diameter"),
+    ParamSpec("model.bearing_pitch_diameter_mm", float, "pitch diameter of the elements' "
+              "centres, mm", 5.0, 2000.0, read_only=True, unit="mm", si=1e-3,
+              field="bearing_pitch_diameter"),
+    ParamSpec("model.bearing_contact_angle_deg", float, "contact angle, deg (0: a "
+              "deep-groove ball bearing without thrust)", 0.0, 45.0, read_only=True,
+              unit="deg", si=math.pi / 180.0, field="bearing_contact_angle"),
+    ParamSpec("model.bearing_bore_mm", float, "bore: the shaft diameter the bearings sit on, "
+              "mm", 2.0, 1000.0, read_only=True, unit="mm", si=1e-3, field="bearing_bore"),
+    ParamSpec("model.bearing_a_mm", float, "distance of bearing a of each shaft (the drive "
+              "side) from the gear's mid-plane, mm", 1.0, 5000.0, read_only=True, unit="mm",
+              si=1e-3, field="bearing_a"),
+    ParamSpec("model.bearing_b_mm", float, "distance of bearing b of each shaft (the far "
+              "side) from the gear's mid-plane, mm", 1.0, 5000.0, read_only=True, unit="mm",
+              si=1e-3, field="bearing_b"),
 )
 SAMPLING = (
     ParamSpec("sampling.sample_rate_hz", float, "accelerometer sample rate, Hz", 1000.0, 1e6,

@@ -31,8 +31,10 @@ from types import MappingProxyType
 #: ``gearbox/vibration``, none in ``gearbox/units``), 8 had no root crack (no
 #: ``crack_depth_mm`` ... ``crack_extent`` on the condition: read as no crack), 9 had no
 #: spall or pitting (no ``spall_*``, ``pitting_*`` or ``fault_type`` on the condition:
-#: read as none, and the fault type from the amounts)
-FORMAT_VERSION = 10
+#: read as none, and the fault type from the amounts), 10 had no bearing defects (no
+#: ``outer_race_*``, ``inner_race_*``, ``element_defect_*``, ``bearing_*`` or
+#: ``*_hz`` defect frequencies on the condition: read as none)
+FORMAT_VERSION = 11
 
 #: how many blocks a producer may run ahead of the slowest acknowledging consumer
 FLOW_WINDOW = 32
@@ -176,7 +178,22 @@ CONDITION_TOPIC = Topic(
            pitting_level="1 (pitted fraction of the active flank; 0: none)",
            pitting_tooth="1", pitting_teeth="1", pitting_pit_mm="mm (a pit's side)",
            pitting_depth_um="um", pitting_seed="1",
-           fault_type="code: bits 1 breakage, 2 root_crack, 4 spall, 8 pitting (0: healthy)",
+           outer_race_width_mm="mm (rolling direction; 0: no outer-race defect)",
+           outer_race_depth_um="um",
+           outer_race_bearing="code: 0 pinion_a, 1 pinion_b, 2 gear_a, 3 gear_b",
+           inner_race_width_mm="mm (0: no inner-race defect)", inner_race_depth_um="um",
+           inner_race_bearing="code: 0 pinion_a, 1 pinion_b, 2 gear_a, 3 gear_b",
+           element_defect_width_mm="mm (0: no rolling-element defect)",
+           element_defect_depth_um="um",
+           element_defect_bearing="code: 0 pinion_a, 1 pinion_b, 2 gear_a, 3 gear_b",
+           outer_race_angle_deg="deg (from the load zone's centre)",
+           bearing_jitter="1 (of the impact interval, standard deviation)",
+           bearing_slip="1 (mean cage slip)", bearing_seed="1",
+           fault_type="code: bits 1 breakage, 2 root_crack, 4 spall, 8 pitting, 16 outer_race, "
+           "32 inner_race, 64 rolling_element (0: healthy)",
+           outer_race_hz="Hz (BPFO of the defect's bearing at the set point; NaN: none)",
+           inner_race_hz="Hz (BPFI; NaN: no inner-race defect)",
+           element_defect_hz="Hz (BSF; the impacts come at twice it; NaN: none)",
            teeth_pinion="1", teeth_gear="1",
            ratio="1 (gear speed / pinion speed)",
            accuracy_grade="1 (ISO 1328-1:1995 grade; NaN: ideal gears)", gear_seed="1",

@@ -200,7 +200,8 @@ def _write_mcap(case: CaseSimulation, row: dict, h: str, stream: HashingFile,
                 out.mu_used = mu
                 t = stamp_ns(k, fs)
                 w.write(T.CONDITION_TOPIC.absolute,
-                        table_cdr(condition_columns(cond, k, fs, mu, teeth, gears), t, frame),
+                        table_cdr(condition_columns(cond, k, fs, mu, teeth, gears,
+                                                    params.bearing_geometry), t, frame),
                         t)
             vib, truth = _rows(b, vib_columns), _rows(b, truth_columns)
             for c in keep:

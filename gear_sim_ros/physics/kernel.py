@@ -56,7 +56,9 @@ DOF = ("motor", "pinion", "gear", "load", "x_p", "x_g", "y_p", "y_g", "z_p", "z_
  P_ALPHA, P_RATIO, P_JEQ, P_RIPPLE, P_ORDER,
  # load sharing with tooth deviations (:func:`_mesh_shared`; zero without deviations)
  P_LP, P_SPAN, P_PBT, P_Z1, P_NPAIR, P_K0S, P_E1, P_PH1, P_E2, P_PH2, P_RHO1A, P_RHO2A,
- P_MDX, P_BROKEN, P_SEV, P_SHAPE, P_NPAR) = range(53)
+ P_MDX, P_BROKEN, P_SEV, P_SHAPE,
+ # bearing defects (:mod:`.bearings`): each slot's shaft (0 pinion, 1 gear) and k_e
+ P_BSH0, P_BSH1, P_BSH2, P_BKE0, P_BKE1, P_BKE2, P_NPAR) = range(59)
 # P_TL: the load torque; the mean in the model's vector, the instantaneous value
 # (mean + ripple + random part) in advance()'s local copy. P_ALPHA: angular
 # acceleration of the set point [rad/s^2], constant within one advance() call.
@@ -247,6 +249,40 @@ def _positive_part(a0: float, a1: float, a2: float, xa: float,
     return xa, min(xb, lo), max(xa, hi), xb
 
 
+@njit(cache=True, inline="always")
+def _bearing(y: np.ndarray, dy: np.ndarray, brg: np.ndarray, row: int,
+             P: np.ndarray) -> tuple[float, float, float, float]:
+    """The bearing defects' forces on the shafts at one RK4 stage, added to the
+    accelerations ``dy``; returns them (pinion x, y, gear x, y) [N] for the housing.
+
+    ``brg[row]`` holds, per defect, the element's direction (e_x, e_y) and its drop h
+    into the defect (:mod:`.bearings`): the element's spring k_e loses min(u.e, h) of
+    its deflection u.e while u.e > 0 (an element in the load zone), so the shaft gets
+    k_e min(u.e, h) e."""
+    fx1 = fy1 = fx2 = fy2 = 0.0
+    for d in range(brg.shape[1] // 3):
+        hgt = brg[row, 3 * d + 2]
+        if hgt <= 0.0:
+            continue
+        ex, ey = brg[row, 3 * d], brg[row, 3 * d + 1]
+        pinion = P[P_BSH0 + d] == 0.0
+        u = y[4] * ex + y[6] * ey if pinion else y[5] * ex + y[7] * ey
+        if u <= 0.0:
+            continue
+        f = P[P_BKE0 + d] * (u if u < hgt else hgt)
+        if pinion:
+            fx1 += f * ex
+            fy1 += f * ey
+        else:
+            fx2 += f * ex
+            fy2 += f * ey
+    dy[14] += fx1 * P[P_MP]
+    dy[16] += fy1 * P[P_MP]
+    dy[15] += fx2 * P[P_MG]
+    dy[17] += fy2 * P[P_MG]
+    return fx1, fy1, fx2, fy2
+
+
 # not inlined (numba's inline="always" elsewhere here): its body at each of the four
 # RK4 stages made advance_shared take 48 s to compile on an idle 2-core VM, 2 minutes on
 # a busy one (10 s and 30 s as one function called four times), at no measurable cost
@@ -375,7 +411,8 @@ def _stage_shared(y: np.ndarray, dy: np.ndarray, frac: float, gfrac: float, rev:
 def advance_ideal(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: int, h: float,
             P: np.ndarray, table: np.ndarray, taps: np.ndarray, hist: np.ndarray,
             acc_out: np.ndarray, truth_out: np.ndarray, noise: np.ndarray,
-            dev: np.ndarray, mom: np.ndarray, forces: np.ndarray) -> None:
+            dev: np.ndarray, mom: np.ndarray, forces: np.ndarray,
+            brg: np.ndarray) -> None:
     """Integrate ``n_samples`` output samples in place (classical RK4).
 
     y: (20,) state, updated. clock: (C_N,) the nominal angles, filter position,
@@ -410,9 +447,15 @@ def advance_ideal(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: in
     the gear's actual angle in turns (within about one turn of [0, 1)) at every
     substep's start, the sensor chain's input (:mod:`gear_sim_ros.physics.sensors`);
     empty (0 rows): not written.
+
+    ``brg`` (2 n_samples substeps + 1, 3 per defect): the bearing defects' rows at every
+    RK4 stage's time (:func:`_bearing`, :class:`~.bearings.BearingDefects`); no columns:
+    none. Their forces act on the shafts and come off the housing's ``forces``.
     """
     n_tab = table.shape[0]
     have_forces = forces.shape[0] > 0
+    have_brg = brg.shape[1] > 0
+    bx1 = by1 = bx2 = by2 = 0.0
     n_taps = taps.shape[0]
     k1 = np.empty(20)
     k2 = np.empty(20)
@@ -453,13 +496,16 @@ def advance_ideal(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: in
                 Pl[P_TL] = tl0 + ripple * math.sin(psi) + w0 + dw * (sub * inv_sub)
             fn, km, ff, delta, loss = _stage_ideal(y, k1, frac, gfrac, rev, Pl, table, n_tab,
                                              dev, mom)
+            q2 = 2 * (s * substeps + sub)
+            if have_brg:
+                bx1, by1, bx2, by2 = _bearing(y, k1, brg, q2, P)
             if have_forces:
                 r = s * substeps + sub
-                forces[r, 0] = P[P_KX1] * y[4] + P[P_CX1] * y[14]
-                forces[r, 1] = P[P_KY1] * y[6] + P[P_CY1] * y[16]
+                forces[r, 0] = P[P_KX1] * y[4] + P[P_CX1] * y[14] - bx1
+                forces[r, 1] = P[P_KY1] * y[6] + P[P_CY1] * y[16] - by1
                 forces[r, 2] = P[P_KZ1] * y[8] + P[P_CZ1] * y[18]
-                forces[r, 3] = P[P_KX2] * y[5] + P[P_CX2] * y[15]
-                forces[r, 4] = P[P_KY2] * y[7] + P[P_CY2] * y[17]
+                forces[r, 3] = P[P_KX2] * y[5] + P[P_CX2] * y[15] - bx2
+                forces[r, 4] = P[P_KY2] * y[7] + P[P_CY2] * y[17] - by2
                 forces[r, 5] = P[P_KZ2] * y[9] + P[P_CZ2] * y[19]
                 forces[r, 6] = frac + y[1] * INV_TWO_PI
                 forces[r, 7] = gfrac + y[2] * INV_TWO_PI
@@ -508,9 +554,13 @@ def advance_ideal(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: in
                 yt[k] = y[k] + half * k1[k]
             g_half = gfrac + d_half * INV_TWO_PI * ratio
             _stage_ideal(yt, k2, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            if have_brg:
+                _bearing(yt, k2, brg, q2 + 1, P)
             for k in range(20):
                 yt[k] = y[k] + half * k2[k]
             _stage_ideal(yt, k3, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            if have_brg:
+                _bearing(yt, k3, brg, q2 + 1, P)
             if vary:
                 Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_full)
                             + w0 + dw * ((sub + 1) * inv_sub))
@@ -518,6 +568,8 @@ def advance_ideal(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: in
                 yt[k] = y[k] + h * k3[k]
             _stage_ideal(yt, k4, frac + d_full * INV_TWO_PI, gfrac + d_full * INV_TWO_PI * ratio,
                    rev, Pl, table, n_tab, dev, mom)
+            if have_brg:
+                _bearing(yt, k4, brg, q2 + 2, P)
             for k in range(20):
                 y[k] += h / 6.0 * (k1[k] + 2.0 * (k2[k] + k3[k]) + k4[k])
             dfrac = d_full * INV_TWO_PI
@@ -546,7 +598,8 @@ def advance_ideal(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: in
 def advance_shared(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: int, h: float,
             P: np.ndarray, table: np.ndarray, taps: np.ndarray, hist: np.ndarray,
             acc_out: np.ndarray, truth_out: np.ndarray, noise: np.ndarray,
-            dev: np.ndarray, mom: np.ndarray, forces: np.ndarray) -> None:
+            dev: np.ndarray, mom: np.ndarray, forces: np.ndarray,
+            brg: np.ndarray) -> None:
     """Integrate ``n_samples`` output samples in place (classical RK4).
 
     y: (20,) state, updated. clock: (C_N,) the nominal angles, filter position,
@@ -581,9 +634,15 @@ def advance_shared(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: i
     the gear's actual angle in turns (within about one turn of [0, 1)) at every
     substep's start, the sensor chain's input (:mod:`gear_sim_ros.physics.sensors`);
     empty (0 rows): not written.
+
+    ``brg`` (2 n_samples substeps + 1, 3 per defect): the bearing defects' rows at every
+    RK4 stage's time (:func:`_bearing`, :class:`~.bearings.BearingDefects`); no columns:
+    none. Their forces act on the shafts and come off the housing's ``forces``.
     """
     n_tab = table.shape[0]
     have_forces = forces.shape[0] > 0
+    have_brg = brg.shape[1] > 0
+    bx1 = by1 = bx2 = by2 = 0.0
     n_taps = taps.shape[0]
     k1 = np.empty(20)
     k2 = np.empty(20)
@@ -624,13 +683,16 @@ def advance_shared(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: i
                 Pl[P_TL] = tl0 + ripple * math.sin(psi) + w0 + dw * (sub * inv_sub)
             fn, km, ff, delta, loss = _stage_shared(y, k1, frac, gfrac, rev, Pl, table, n_tab,
                                              dev, mom)
+            q2 = 2 * (s * substeps + sub)
+            if have_brg:
+                bx1, by1, bx2, by2 = _bearing(y, k1, brg, q2, P)
             if have_forces:
                 r = s * substeps + sub
-                forces[r, 0] = P[P_KX1] * y[4] + P[P_CX1] * y[14]
-                forces[r, 1] = P[P_KY1] * y[6] + P[P_CY1] * y[16]
+                forces[r, 0] = P[P_KX1] * y[4] + P[P_CX1] * y[14] - bx1
+                forces[r, 1] = P[P_KY1] * y[6] + P[P_CY1] * y[16] - by1
                 forces[r, 2] = P[P_KZ1] * y[8] + P[P_CZ1] * y[18]
-                forces[r, 3] = P[P_KX2] * y[5] + P[P_CX2] * y[15]
-                forces[r, 4] = P[P_KY2] * y[7] + P[P_CY2] * y[17]
+                forces[r, 3] = P[P_KX2] * y[5] + P[P_CX2] * y[15] - bx2
+                forces[r, 4] = P[P_KY2] * y[7] + P[P_CY2] * y[17] - by2
                 forces[r, 5] = P[P_KZ2] * y[9] + P[P_CZ2] * y[19]
                 forces[r, 6] = frac + y[1] * INV_TWO_PI
                 forces[r, 7] = gfrac + y[2] * INV_TWO_PI
@@ -679,9 +741,13 @@ def advance_shared(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: i
                 yt[k] = y[k] + half * k1[k]
             g_half = gfrac + d_half * INV_TWO_PI * ratio
             _stage_shared(yt, k2, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            if have_brg:
+                _bearing(yt, k2, brg, q2 + 1, P)
             for k in range(20):
                 yt[k] = y[k] + half * k2[k]
             _stage_shared(yt, k3, f_half, g_half, rev, Pl, table, n_tab, dev, mom)
+            if have_brg:
+                _bearing(yt, k3, brg, q2 + 1, P)
             if vary:
                 Pl[P_TL] = (tl0 + ripple * math.sin(psi + gk * d_full)
                             + w0 + dw * ((sub + 1) * inv_sub))
@@ -689,6 +755,8 @@ def advance_shared(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: i
                 yt[k] = y[k] + h * k3[k]
             _stage_shared(yt, k4, frac + d_full * INV_TWO_PI, gfrac + d_full * INV_TWO_PI * ratio,
                    rev, Pl, table, n_tab, dev, mom)
+            if have_brg:
+                _bearing(yt, k4, brg, q2 + 2, P)
             for k in range(20):
                 y[k] += h / 6.0 * (k1[k] + 2.0 * (k2[k] + k3[k]) + k4[k])
             dfrac = d_full * INV_TWO_PI
@@ -723,16 +791,19 @@ def advance_shared(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: i
 def advance(y: np.ndarray, clock: np.ndarray, n_samples: int, substeps: int, h: float,
             P: np.ndarray, table: np.ndarray, taps: np.ndarray, hist: np.ndarray,
             acc_out: np.ndarray, truth_out: np.ndarray, noise: np.ndarray,
-            dev: np.ndarray, mom: np.ndarray, forces: np.ndarray | None = None) -> None:
+            dev: np.ndarray, mom: np.ndarray, forces: np.ndarray | None = None,
+            brg: np.ndarray | None = None) -> None:
     """Integrate ``n_samples`` output samples in place: :func:`advance_shared` if ``dev``
     has pairs (tooth deviations), else :func:`advance_ideal` (same arguments; the
     integrator's documentation is theirs)."""
     run = advance_shared if dev.shape[0] > 0 else advance_ideal
     run(y, clock, n_samples, substeps, h, P, table, taps, hist, acc_out, truth_out, noise,
-        dev, mom, _NO_FORCES if forces is None else forces)
+        dev, mom, _NO_FORCES if forces is None else forces, _NO_BRG if brg is None else brg)
 
 
 _NO_FORCES = np.empty((0, 8))
+#: no bearing defects
+_NO_BRG = np.zeros((1, 0))
 
 
 def antialias_taps(substeps: int, delay_samples: int,

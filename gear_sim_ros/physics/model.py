@@ -36,6 +36,7 @@ from ..parameters import (
     spec_by_field,
 )
 from . import kernel as K
+from .bearings import BearingDefect, BearingGeometry, condition_defects
 from .crack import RootCrack
 from .deviations import GearErrors, ToothDeviations, draw
 from .flank import FlankDamage, Pitting, Spall, check_positions
@@ -112,6 +113,14 @@ class ModelParams:
     inertia_pinion: float | None = None    # None: solid disc on the pitch radius
     inertia_gear: float | None = None
     speed_control_bandwidth_hz: float = 2.0
+    # the physical bearings (physics.bearings), their distances from the gear's plane [m]
+    bearing_elements: int = 9
+    bearing_element_diameter: float = 7.94e-3
+    bearing_pitch_diameter: float = 39.04e-3
+    bearing_contact_angle: float = 0.0
+    bearing_bore: float = 25e-3
+    bearing_a: float = 0.05
+    bearing_b: float = 0.05
     sample_rate: float = 51200.0           # Hz
     substeps: int = 4                      # RK4 steps per output sample
     table_per_mesh: int = 256              # table points per mesh period
@@ -200,6 +209,12 @@ class ModelParams:
             return None         # given only zeros (or a phase of no eccentricity)
         return out
 
+    @cached_property
+    def bearing_geometry(self) -> BearingGeometry:
+        return BearingGeometry(int(self.bearing_elements), self.bearing_element_diameter,
+                               self.bearing_pitch_diameter, self.bearing_contact_angle,
+                               self.bearing_bore)
+
     @property
     def ip(self) -> float:
         return self.inertia_pinion if self.inertia_pinion is not None \
@@ -265,6 +280,20 @@ class Condition:
     pitting_pit: float = 0.5e-3           # a pit's side [m]
     pitting_depth: float = 50e-6
     pitting_seed: int = 0
+    # localized bearing defects (physics.bearings; SI): width [m] (0: none), depth, ...
+    outer_race_width: float = 0.0
+    outer_race_depth: float = 100e-6
+    outer_race_bearing: str = "pinion_a"
+    inner_race_width: float = 0.0
+    inner_race_depth: float = 100e-6
+    inner_race_bearing: str = "pinion_a"
+    element_defect_width: float = 0.0
+    element_defect_depth: float = 100e-6
+    element_defect_bearing: str = "pinion_a"
+    outer_race_angle: float = 0.0
+    bearing_jitter: float = 0.01          # of the impacts' interval (Randall and Antoni 2011)
+    bearing_slip: float = 0.0
+    bearing_seed: int = 0
 
     def __post_init__(self) -> None:
         # one check per field, from the parameter table, with the edge's message (the
@@ -339,6 +368,11 @@ class Condition:
                           int(self.pitting_teeth), self.pitting_pit, self.pitting_depth,
                           int(self.pitting_seed)) if self.pitting_level > 0.0 else None
         return FlankDamage(spall, pitting) if spall or pitting else None
+
+    @property
+    def bearing_defects(self) -> list[BearingDefect]:
+        """The localized bearing defects present (width > 0), in DEFECT_KINDS' order."""
+        return condition_defects(self)
 
     @property
     def crack(self) -> RootCrack | None:
@@ -428,6 +462,8 @@ def check_faults(params: ModelParams, cond: Condition) -> None:
     if cond.flank is not None:
         g = params.geometry
         cond.flank.check_for(g, static_deflection(g, params.k0, cond.load_torque))
+    for d in cond.bearing_defects:
+        d.check_for(params.bearing_geometry)
 
 
 def equivalent_mesh_mass(params: ModelParams) -> float:

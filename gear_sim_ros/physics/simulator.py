@@ -46,7 +46,6 @@ Non-stationary operation (docs: non-stationary operation):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -56,6 +55,7 @@ from ..parameters import CONDITION, RPM, spec_by_field
 from ..topics import DAQ_CLIPPED
 from . import kernel as K
 from . import loadshare
+from .bearings import BearingDefects
 from .block import ACC_COLUMNS as ACC_COLUMNS
 from .block import BLOCK_TRUTH_COLUMNS as BLOCK_TRUTH_COLUMNS
 from .block import N_TRUTH, SimBlock
@@ -75,6 +75,9 @@ from .model import (
     static_equilibrium,
 )
 from .sensors import SensorChain, SensorChainParams
+from .speed_profile import KNOT_SAMPLES as KNOT_SAMPLES
+from .speed_profile import KNOTS_PER_FLUCTUATION as KNOTS_PER_FLUCTUATION
+from .speed_profile import SpeedProfile
 
 #: group delay of the accelerometers' anti-alias filter, in output samples
 ANTIALIAS_DELAY_SAMPLES = 8
@@ -85,96 +88,10 @@ RK4_STABLE_OMEGA_H = 2.5
 #: the tables are rebuilt when the set point has moved by more than this fraction of
 #: the speed they were built at (docs: non-stationary operation, for its error)
 TABLE_REBUILD_FRACTION = 0.01
-#: at most this many samples between two knots of the set point's trajectory
-KNOT_SAMPLES = 256
-#: at least this many knots per period of the set point's fluctuation
-KNOTS_PER_FLUCTUATION = 64
+#: samples per kernel call with a bearing defect (its rows: 2 x substeps x 3 per defect)
+BEARING_CHUNK = 2048
 
 SPEED_LOW_RPM = float(spec_by_field(CONDITION, "speed").low or 0.0)
-
-@dataclass(frozen=True)
-class SpeedProfile:
-    """The drive's set point [rad/s] as a function of the sample index.
-
-    A ramp from ``w_from`` at sample ``ramp_start`` to ``w_to`` over
-    ``ramp_samples`` samples (0: ``w_to`` throughout), plus
-    ``amp`` sin(``phase0`` + 2 pi (i - origin) / ``period``), ``period`` in
-    samples. Knots (where the simulator splits its kernel calls) lie every
-    ``knot_step`` samples from ``origin`` and at the ramp's end.
-    """
-
-    origin: int
-    w_to: float
-    ramp_start: int = 0
-    ramp_samples: int = 0
-    w_from: float = 0.0
-    amp: float = 0.0
-    period: float = 1.0
-    phase0: float = 0.0
-    knot_step: int = KNOT_SAMPLES
-
-    @property
-    def ramp_end(self) -> int:
-        return self.ramp_start + self.ramp_samples
-
-    def ramping(self, i: int) -> bool:
-        """True while the set point ramps at sample ``i``."""
-        return self.ramp_samples > 0 and i < self.ramp_end
-
-    def ramp_value(self, i: int) -> float:
-        """The ramp's part of the set point at sample ``i`` [rad/s]."""
-        if not self.ramping(i):
-            return self.w_to
-        return self.w_from + (self.w_to - self.w_from) * ((i - self.ramp_start)
-                                                          / self.ramp_samples)
-
-    def phase(self, i: int) -> float:
-        """The phase of the set point's fluctuation at sample ``i`` [rad]."""
-        return self.phase0 + 2.0 * math.pi * (i - self.origin) / self.period
-
-    def value(self, i: int) -> float:
-        """The set point at sample ``i`` [rad/s]."""
-        w = self.ramp_value(i)
-        return w + self.amp * math.sin(self.phase(i)) if self.amp else w
-
-    def constant_from(self, i: int) -> bool:
-        """True if the set point stays constant from sample ``i`` on (no oscillation, no ramp)."""
-        return not self.amp and not self.ramping(i)
-
-    def next_knot(self, i: int) -> int | None:
-        """The first knot after sample ``i`` (None: the set point is constant)."""
-        if self.constant_from(i):
-            return None
-        k = self.origin + self.knot_step * ((i - self.origin) // self.knot_step + 1)
-        return min(k, self.ramp_end) if self.ramping(i) else k
-
-    @classmethod
-    def plan(cls, cond: Condition, i: int, fs: float, old: SpeedProfile | None = None,
-             old_cond: Condition | None = None) -> SpeedProfile:
-        """The profile after ``cond`` is installed at sample ``i``."""
-        ramp: dict = {}
-        amp = cond.speed_fluctuation
-        period = cond.speed_fluctuation_period * fs
-        phase0 = math.fmod(old.phase(i), 2 * math.pi) if old is not None and old.amp else 0.0
-        if old is None or old_cond is None:
-            pass
-        elif cond.speed != old_cond.speed or amp != old.amp or (
-                old.ramping(i) and cond.speed_ramp != old_cond.speed_ramp):
-            # the set point moves to its new trajectory: over speed_ramp (from where it
-            # is now: the ramp's base takes up the change of the fluctuation's term), or
-            # in a step
-            n = int(round(cond.speed_ramp * fs))
-            if n > 0:
-                ramp = {"ramp_start": i, "ramp_samples": n,
-                        "w_from": old.value(i) - amp * math.sin(phase0)}
-        elif old.ramping(i):
-            ramp = {"ramp_start": old.ramp_start, "ramp_samples": old.ramp_samples,
-                    "w_from": old.w_from}
-        step = KNOT_SAMPLES if not amp else \
-            max(1, min(KNOT_SAMPLES, int(period // KNOTS_PER_FLUCTUATION)))
-        return cls(origin=i, w_to=cond.speed, amp=amp, period=period, phase0=phase0,
-                   knot_step=step, **ramp)
-
 
 class GearboxSimulator:
     """The 10-DOF helical gear model, integrated in fixed steps.
@@ -227,7 +144,13 @@ class GearboxSimulator:
         self._pair_table: np.ndarray = loadshare.pairs(params.geometry, params.gear_errors)
         self._profile = SpeedProfile.plan(condition, 0, params.sample_rate)
         self._knot: int | None = 0          # the next knot (None: constant set point)
+        kp, kg = params.bearing_stiffness_pinion, params.bearing_stiffness_gear
+        #: the localized bearing defects' events (:mod:`.bearings`)
+        self.bearings = BearingDefects(params.bearing_geometry, params.geometry.ratio,
+                                       params.bearing_a, params.bearing_b,
+                                       {"pinion": kp[1], "gear": kg[1]})
         self._install(condition, condition.speed)
+        self._take_bearings(condition)
         self._y = static_equilibrium(self._P, self._mean_row)
         self._check_step()
         self._taps = K.antialias_taps(params.substeps, ANTIALIAS_DELAY_SAMPLES)
@@ -259,10 +182,17 @@ class GearboxSimulator:
         mean_row = karr.mean(axis=0)
         P = parameter_vector(p, cond, float(np.mean(table.mesh_stiffness)))
         moments = loadshare.install(P, p, cond, speed, nominal_normal_load(p, cond))
+        self.bearings.install(P, cond.bearing_defects, (K.P_BSH0, K.P_BKE0))
         self.condition, self.table = cond, table
         self._karr, self._mean_row, self._P = karr, mean_row, P
         self._pairs, self._moments = self._pair_table, moments
         self._table_speed = speed
+
+    def _take_bearings(self, cond: Condition) -> None:
+        """The bearing defects' events follow ``cond`` from the current sample on."""
+        self.bearings.configure(cond.bearing_defects, cond.bearing_jitter, cond.bearing_slip,
+                                int(cond.bearing_seed),
+                                (self._clock[K.C_PINION], self._clock[K.C_GEAR]))
 
     def _check_noise(self, cond: Condition) -> None:
         if cond.load_noise > 0:
@@ -311,6 +241,7 @@ class GearboxSimulator:
             self._clock[K.C_RIPPLE] = math.fmod(new.load_ripple_order * self._clock[K.C_GEAR],
                                                 1.0) * 2 * math.pi
         self._noise.configure(new.load_noise, new.load_noise_bandwidth)
+        self._take_bearings(new)
         self._profile = profile
         self._knot = i
         self._arm()
@@ -416,6 +347,9 @@ class GearboxSimulator:
         if not self.fast_path:
             return
         why = self._nonstationary(origin)
+        if self.condition.bearing_defects:
+            why = ("a bearing defect: its impacts are not periodic with the gears (their "
+                   "jitter, and defect frequencies that are not whole orders)")
         if why:
             self.path_reason = why
             return
@@ -442,9 +376,20 @@ class GearboxSimulator:
         (None: not written)."""
         y, clock, hist = state or (self._y, self._clock, self._hist)
         p = self.params
-        K.advance(y, clock, n, p.substeps, p.step, self._P, self._karr,
-                  self._taps, hist, acc, truth, self._noise.take(n), self._pairs,
-                  self._moments, forces)
+        noise = self._noise.take(n)
+        if state is not None or not self.bearings.active:
+            K.advance(y, clock, n, p.substeps, p.step, self._P, self._karr, self._taps, hist,
+                      acc, truth, noise, self._pairs, self._moments, forces)
+            return
+        # the bearing defects' rows, BEARING_CHUNK samples at a time (their size)
+        ss = p.substeps
+        for o in range(0, n, BEARING_CHUNK):
+            m = min(BEARING_CHUNK, n - o)
+            brg = self.bearings.schedule(m, ss, p.step, clock[K.C_OMEGA], self._P[K.P_ALPHA])
+            K.advance(y, clock, m, ss, p.step, self._P, self._karr, self._taps, hist,
+                      acc[o:o + m], truth[o:o + m], noise[o:o + m + 1] if noise.size else noise,
+                      self._pairs, self._moments,
+                      None if forces is None else forces[o * ss:(o + m) * ss], brg)
 
     def warm_up(self) -> None:
         """Compile (or load from numba's cache) the integrator and the sensor chain now,

@@ -18,6 +18,7 @@ import numpy as np
 from ..faults import fault_code
 from ..parameters import condition_specs
 from ..topics import FORMAT_VERSION
+from .bearings import BearingGeometry, defect_hz
 from .model import Condition, ModelParams
 from .simulator import GearboxSimulator, SimBlock
 
@@ -133,7 +134,8 @@ def gear_error_columns(params: ModelParams) -> dict:
 
 def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
                       coulomb_mu_used: float, teeth: tuple[int, int],
-                      gears: tuple[str, int] = ("ideal", 0)) -> dict:
+                      gears: tuple[str, int] = ("ideal", 0),
+                      bearing: BearingGeometry | None = None) -> dict:
     """One-row table of an operating condition (the ground-truth labels).
 
     ``friction_model`` is a code: 0 none, 1 coulomb, 2 ehl; ``breakage_shape`` a
@@ -146,7 +148,11 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
     file (the shipped one is wrong when the simulator ran with another);
     ``gears`` (accuracy grade, gear seed) gives ``accuracy_grade`` (NaN for ideal
     gears) and ``gear_seed`` (since format 7); ``fault_type`` the faults present as bits
-    (:func:`~gear_sim_ros.faults.fault_code`, since format 10); ``format_version`` the
+    (:func:`~gear_sim_ros.faults.fault_code`, since format 10); the bearing defects'
+    frequencies at the set point (``outer_race_hz``, ``inner_race_hz``,
+    ``element_defect_hz``: BPFO, BPFI, BSF of the defect's bearing with the mean slip, NaN
+    without that defect; ``bearing`` the bearings' geometry, default the shipped one,
+    since format 11); ``format_version`` the
     stream's format
     (:data:`~gear_sim_ros.topics.FORMAT_VERSION`).
     """
@@ -166,6 +172,9 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
         else:
             cols[spec.name] = f8(v)
     cols["fault_type"] = np.array([fault_code(d)], np.int32)
+    hz = defect_hz(cond.bearing_defects, bearing or BearingGeometry(),
+                   cond.speed / (2 * math.pi), teeth[0] / teeth[1], cond.bearing_slip)
+    cols.update({k: f8(v) for k, v in hz.items()})
     cols["teeth_pinion"] = np.array([teeth[0]], np.int32)
     cols["teeth_gear"] = np.array([teeth[1]], np.int32)
     cols["ratio"] = f8(teeth[0] / teeth[1])

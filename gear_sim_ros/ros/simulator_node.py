@@ -401,7 +401,8 @@ class SimulatorNode(Node):
             cols = condition_columns(cond, index, self.fs, mu,
                                      teeth=(geo.teeth_pinion, geo.teeth_gear),
                                      gears=(self.sim.params.accuracy_grade,
-                                            self.sim.params.gear_seed))
+                                            self.sim.params.gear_seed),
+                                     bearing=self.sim.params.bearing_geometry)
             self.pub_cond.publish(table_msg(cols, stamp_ns(index, self.fs), self.frame_id))
         vib = self.vibration_table.empty(b.n)
         for k, name in enumerate(self.vibration_columns):
