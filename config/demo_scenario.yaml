@@ -1,4 +1,5 @@
-# Demo scenario: a tooth breaks in two stages (times in simulated seconds), measured as
+# Demo scenario: a tooth breaks in two stages, then the input shaft's drive-side bearing
+# (pinion_a) gets a 0.5 mm outer-race defect (times in simulated seconds), measured as
 # in the field: with sensor noise and a mild random load.
 # Used by the quick start (README, docs: pip user): gear-sim pipeline ... -p scenario_file:=config/demo_scenario.yaml
 # Noise-free, the same run is one parameter away:
@@ -17,3 +18,4 @@ scenario:
   - {time: 0.0,  severity: 0.0, sensor_noise_ms2: 0.07, load_noise_nm: 0.1, load_noise_bandwidth_hz: 5.0}
   - {time: 10.0, severity: 0.5}
   - {time: 20.0, severity: 1.0}
+  - {time: 25.0, outer_race_width_mm: 0.5}

@@ -414,11 +414,15 @@ DIAGNOSTICS = (
               "or the sensor chain's housing_* channels", read_only=True,
               default=["pinion_x", "pinion_y", "pinion_z", "gear_x", "gear_y", "gear_z"]),
     ParamSpec("threshold_names", list, "indicators with alarm levels",
-              default=["fm4", "ser_1"]),
+              default=["fm4", "ser_1", "bpfo_pinion", "bpfi_pinion", "bsf_pinion"]),
     ParamSpec("threshold_warn", list, "WARN level of each threshold_names entry",
-              default=[4.0, 0.3]),
+              default=[4.0, 0.3, 6.0, 6.0, 6.0]),
     ParamSpec("threshold_error", list, "ERROR level of each threshold_names entry",
-              default=[8.0, 0.6]),
+              default=[8.0, 0.6, 12.0, 12.0, 12.0]),
+    ParamSpec("envelope", bool, "compute the envelope (bearing) indicators when the stream "
+              "gives its bearings' orders: a kurtogram, the squared envelope spectrum and "
+              "each shaft's BPFO, BPFI and BSF lines per channel (about 5 ms per channel and "
+              "window)", read_only=True, default=True),
     ParamSpec("stale_timeout_s", float, "wall seconds without data before the stream is STALE",
               0.1, 600.0, default=2.0, unit="s"),
     ParamSpec("hardware_id", str, "REP 107 hardware_id", default="gearbox"),

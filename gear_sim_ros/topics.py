@@ -194,6 +194,9 @@ CONDITION_TOPIC = Topic(
            outer_race_hz="Hz (BPFO of the defect's bearing at the set point; NaN: none)",
            inner_race_hz="Hz (BPFI; NaN: no inner-race defect)",
            element_defect_hz="Hz (BSF; the impacts come at twice it; NaN: none)",
+           bearing_ftf_order="1 (per revolution of the bearing's shaft)",
+           bearing_bpfo_order="1 (per revolution)", bearing_bpfi_order="1 (per revolution)",
+           bearing_bsf_order="1 (per revolution)",
            teeth_pinion="1", teeth_gear="1",
            ratio="1 (gear speed / pinion speed)",
            accuracy_grade="1 (ISO 1328-1:1995 grade; NaN: ideal gears)", gear_seed="1",
@@ -225,7 +228,13 @@ INDICATORS = Topic(
               "<channel>.lsb_<k>_<n>": "m/s^2 peak", "<channel>.usb_<k>_<n>": "m/s^2 peak",
               "<channel>.si_<k>": "m/s^2 peak", "<channel>.ser_<k>": "1",
               "<channel>.fm0": "1", "<channel>.fm4": "1", "<channel>.m6a": "1",
-              "<channel>.m8a": "1", "<channel>.na4": "1", "<channel>.energy_ratio": "1"}))
+              "<channel>.m8a": "1", "<channel>.na4": "1", "<channel>.energy_ratio": "1",
+              "<channel>.bpfo_<shaft>": "1 (BPFO lines of the squared envelope spectrum "
+              "over its median; shaft pinion or gear)",
+              "<channel>.bpfi_<shaft>": "1 (BPFI lines and their shaft-rate sidebands)",
+              "<channel>.bsf_<shaft>": "1 (lines at 2 BSF, an element's impacts)",
+              "<channel>.sk": "1 (the kurtogram's largest spectral kurtosis)",
+              "<channel>.envelope_hz": "Hz (centre of the envelope's band)"}))
 ALARM = Topic(
     "gearbox/alarm", POINTCLOUD2, EVENTS, "detector",
     "a live detector's window: its score and its alarm",

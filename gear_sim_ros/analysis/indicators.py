@@ -208,13 +208,23 @@ class NA4History:
 
 
 # --- the engine --------------------------------------------------------------------------
+#: the envelope indicators (with bearing orders): each shaft's bearing defect lines in the
+#: squared envelope spectrum over its median (BSF: the element's impacts, at 2 BSF), the
+#: kurtogram's largest spectral kurtosis and the band's centre
+ENVELOPE_INDICATORS = ("bpfo_pinion", "bpfi_pinion", "bsf_pinion", "bpfo_gear", "bpfi_gear",
+                       "bsf_gear", "sk", "envelope_hz")
+#: the kurtogram reads the first this many samples of a window (its cost; 0.32 s at
+#: 51.2 kHz holds 28 outer-race impacts at 25 Hz)
+KURTOGRAM_SAMPLES = 16384
 
 @dataclass
 class GearSpec:
     """The tooth counts that place the mesh lines: the pinion's (the shaft of the fault) and
-    the gear's."""
+    the gear's; ``bearing_orders`` the bearings' FTF, BPFO, BPFI and BSF per shaft
+    revolution (the condition topic's ``bearing_*_order``), None: no envelope indicators."""
     teeth_pinion: int
     teeth_gear: int
+    bearing_orders: tuple[float, float, float, float] | None = None
 
     def slower_shaft_hz(self, shaft_hz: float) -> float:
         """Rate of the slower of the two shafts, whose sidebands a window must resolve."""
@@ -244,6 +254,8 @@ class IndicatorEngine:
         self.window = window
         self.tsa_points = tsa_points
         self.na4 = NA4History()
+        #: the envelope's band [Hz] (None: each window's kurtogram chooses it)
+        self.envelope_band: tuple[float, float] | None = None
 
     def names(self, with_tsa: bool = True) -> list[str]:
         """The indicator names of :meth:`compute`, in order (the TSA metrics only
@@ -256,6 +268,8 @@ class IndicatorEngine:
             out += [f"si_{k}", f"ser_{k}"]
         if with_tsa:
             out += ["fm0", "fm4", "m6a", "m8a", "na4", "energy_ratio"]
+        if self.gear.bearing_orders is not None:
+            out += list(ENVELOPE_INDICATORS)
         return out
 
     def check_window(self, n: int, fs: float, shaft_hz: float) -> None:
@@ -308,12 +322,39 @@ class IndicatorEngine:
             out[f"si_{k}"] = 0.5 * (row[:, 5] + row[:, 7])
             with np.errstate(divide="ignore", invalid="ignore"):
                 out[f"ser_{k}"] = (row[:, :6].sum(axis=-1) + row[:, 7:].sum(axis=-1)) / mesh
+        if self.gear.bearing_orders is not None:
+            out.update(self._envelope(x, fs, shaft_hz))
         if angle is not None:
             avg, revs = kernels.tsa_resample(x, np.asarray(angle, dtype=float),
                                           self.tsa_points)
             if revs >= 1:
                 out.update(tsa_metrics(avg, self.gear.teeth_pinion, self.n_harmonics, self.na4))
             out["tsa_revolutions"] = np.full(x.shape[0], revs, dtype=float)
+        return out
+
+    def _envelope(self, x: np.ndarray, fs: float, shaft_hz: float) -> dict:
+        """The envelope indicators (:mod:`.envelope`) of each channel: the band of the
+        kurtogram of its first :data:`KURTOGRAM_SAMPLES` samples (or ``envelope_band``),
+        the squared envelope spectrum there, and the lines of each shaft's bearing defect
+        frequencies over its median."""
+        from . import envelope as E
+        assert self.gear.bearing_orders is not None
+        _ftf, bpfo, bpfi, bsf = self.gear.bearing_orders
+        ratio = self.gear.teeth_pinion / self.gear.teeth_gear
+        out: dict = {k: np.empty(x.shape[0]) for k in ENVELOPE_INDICATORS}
+        for c in range(x.shape[0]):
+            if self.envelope_band is None:
+                b = E.kurtogram(x[c, :KURTOGRAM_SAMPLES], fs, low_hz=E.KURTOGRAM_LOW_HZ)
+                band, sk = (b.low, b.high), b.kurtosis
+            else:
+                band, sk = self.envelope_band, math.nan
+            f, S = E.squared_envelope_spectrum(x[c], fs, band)
+            out["sk"][c], out["envelope_hz"][c] = sk, 0.5 * (band[0] + band[1])
+            for shaft, fr in (("pinion", shaft_hz), ("gear", shaft_hz * ratio)):
+                ind = E.defect_indicators(f, S, {"bpfo": bpfo * fr, "bpfi": bpfi * fr,
+                                                 "bsf": 2 * bsf * fr}, fr)
+                for k, v in ind.items():
+                    out[f"{k}_{shaft}"][c] = v
         return out
 
     def _lines(self, spec: np.ndarray, n: int, fs: float, freqs: np.ndarray,

@@ -93,7 +93,8 @@ class WindowedMonitor:
     def __init__(self, gear: GearSpec, sample_rate: float | None, window_s: float = 1.0,
                  hop_s: float = 0.5, channels: Sequence[str] = ACC_CHANNELS,
                  window: str = "hann", n_harmonics: int = 3, n_sidebands: int = 3,
-                 shaft_hz: float | None = None, tacho: tuple[int, str] | None = None) -> None:
+                 shaft_hz: float | None = None, tacho: tuple[int, str] | None = None,
+                 envelope: bool = True) -> None:
         if not window_s >= 0:
             raise ValueError(f"window_s = {window_s!r} is not allowed: must be > 0, or 0 for "
                              "automatic")
@@ -102,6 +103,8 @@ class WindowedMonitor:
         if not hop_s > 0:
             raise ValueError(f"hop_s = {hop_s!r} is not allowed: must be > 0")
         self.engine = IndicatorEngine(gear, n_harmonics, n_sidebands, window)
+        #: the envelope indicators when the stream gives its bearings' orders (format 11)
+        self.envelope = bool(envelope)
         self.gear = gear
         self.window_s, self.hop_s = float(window_s), float(hop_s)
         self.channels = tuple(channels)
@@ -145,7 +148,10 @@ class WindowedMonitor:
         if self.gaps.sample_rate is None:
             self.gaps.sample_rate = float(row["sample_rate_hz"][0])
         if "teeth_pinion" in row:      # the stream says which gears it comes from
-            gear = GearSpec(int(row["teeth_pinion"][0]), int(row["teeth_gear"][0]))
+            orders = tuple(float(row[f"bearing_{k}_order"][0])
+                           for k in ("ftf", "bpfo", "bpfi", "bsf")) \
+                if "bearing_bpfo_order" in row and self.envelope else None
+            gear = GearSpec(int(row["teeth_pinion"][0]), int(row["teeth_gear"][0]), orders)
             if gear != self.gear:
                 self.gear = gear
                 self.engine.gear = gear

@@ -68,11 +68,15 @@ from ..parameters import (
 from ..topics import ACC_COLUMNS, ANGLE_COLUMNS
 
 #: the built-in indicators offered as baselines (their names in IndicatorEngine)
-BASELINES = ("fm4", "ser_1", "na4", "kurtosis", "rms")
+BASELINES = ("fm4", "ser_1", "na4", "kurtosis", "rms", "bpfo_pinion", "bpfi_pinion",
+             "bsf_pinion")
+#: the baselines that need the bearings' orders (the envelope indicators)
+ENVELOPE_BASELINES = ("bpfo_pinion", "bpfi_pinion", "bsf_pinion")
 #: what a detector's reset(info) receives: what a monitoring system knows of its machine
 #: (``tacho_pulses_per_rev`` and ``tacho_shaft``: its tacho, None without one)
 INFO_KEYS = ("teeth_pinion", "teeth_gear", "sample_rate_hz", "channel", "channels",
-             "speed_rpm", "load_torque_nm", "tacho_pulses_per_rev", "tacho_shaft")
+             "speed_rpm", "load_torque_nm", "tacho_pulses_per_rev", "tacho_shaft",
+             "bearing_orders")
 #: the columns of every window a detector sees with the exact angle
 WINDOW_CHANNELS = tuple(sorted(ACC_COLUMNS + ANGLE_COLUMNS))
 
@@ -191,7 +195,9 @@ class _Baseline:
         self.engine: IndicatorEngine | None = None
 
     def reset(self, info: dict) -> None:
-        self.engine = IndicatorEngine(GearSpec(info["teeth_pinion"], info["teeth_gear"]))
+        orders = tuple(info["bearing_orders"]) if self.name in ENVELOPE_BASELINES else None
+        self.engine = IndicatorEngine(GearSpec(info["teeth_pinion"], info["teeth_gear"],
+                                               orders))
         self.channel = info["channel"]
         self.tacho = (info["tacho_pulses_per_rev"], info["tacho_shaft"]) \
             if "pinion_angle" not in info["channels"] else None
@@ -259,7 +265,7 @@ def score_case(job: dict) -> dict:
     n = cols[channels[0]].size
     starts, ends = windows_of(n, fs, proto)
     info = {k: job[k] for k in ("teeth_pinion", "teeth_gear", "speed_rpm", "load_torque_nm",
-                                "tacho_pulses_per_rev", "tacho_shaft")}
+                                "tacho_pulses_per_rev", "tacho_shaft", "bearing_orders")}
     info.update(channel=proto.channel, sample_rate_hz=fs, channels=list(channels))
     assert set(info) == set(INFO_KEYS)
     out: dict[str, Any] = {"starts": starts.tolist(), "ends": ends.tolist(), "detectors": {}}

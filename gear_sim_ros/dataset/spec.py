@@ -243,6 +243,7 @@ def _check_case(s: D.SpecChecker, cond: dict, gears: dict, model: _Model, what: 
     spall or pits too shallow for the case's load) before anything runs."""
     from ..physics.geometry import GearGeometry
     from ..physics.model import Condition, static_deflection
+    _check_bearings(s, cond, model, what)
     present = [f for f in faults_present(cond) if f in IDEAL_GEARS_ONLY]
     if not present:
         return
@@ -255,6 +256,22 @@ def _check_case(s: D.SpecChecker, cond: dict, gears: dict, model: _Model, what: 
                                           if k in CONDITION_KEYS}).check_for(geom)
         if c.flank is not None:
             c.flank.check_for(geom, static_deflection(geom, model.k0, c.load_torque))
+    except ParameterError as e:
+        raise DatasetError(f"{s.source}: the case {what}: {e}") from None
+
+
+def _check_bearings(s: D.SpecChecker, cond: dict, model: _Model, what: str) -> None:
+    """Refuse a bearing defect wider than its bearing allows."""
+    from ..physics.bearings import BearingGeometry, condition_defects
+    from ..physics.model import Condition
+    if not any(float(cond.get(f"{k}_width_mm", 0.0) or 0.0) > 0.0
+               for k in ("outer_race", "inner_race", "element_defect")):
+        return
+    try:
+        c = Condition.from_engineering(**{k: v for k, v in cond.items() if k in CONDITION_KEYS})
+        geom = BearingGeometry.from_section(model.parameters.get("model", {}))
+        for d in condition_defects(c):
+            d.check_for(geom)
     except ParameterError as e:
         raise DatasetError(f"{s.source}: the case {what}: {e}") from None
 

@@ -110,6 +110,18 @@ class BearingGeometry:
                                  f"must be < {most} (the elements must fit on the pitch "
                                  "circle)")
 
+    @classmethod
+    def from_section(cls, model: dict) -> BearingGeometry:
+        """From a parameters file's ``model`` section (its ``bearing_*`` keys, in their
+        units; absent: the shipped 6205's)."""
+        d = cls()
+        return cls(int(model.get("bearing_elements", d.elements)),
+                   float(model.get("bearing_element_diameter_mm",
+                                   d.element_diameter * 1e3)) * 1e-3,
+                   float(model.get("bearing_pitch_diameter_mm", d.pitch_diameter * 1e3)) * 1e-3,
+                   math.radians(float(model.get("bearing_contact_angle_deg", 0.0))),
+                   float(model.get("bearing_bore_mm", d.bore * 1e3)) * 1e-3)
+
     @property
     def gamma(self) -> float:
         """d cos(phi) / D."""

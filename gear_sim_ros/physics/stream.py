@@ -151,8 +151,10 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
     (:func:`~gear_sim_ros.faults.fault_code`, since format 10); the bearing defects'
     frequencies at the set point (``outer_race_hz``, ``inner_race_hz``,
     ``element_defect_hz``: BPFO, BPFI, BSF of the defect's bearing with the mean slip, NaN
-    without that defect; ``bearing`` the bearings' geometry, default the shipped one,
-    since format 11); ``format_version`` the
+    without that defect; ``bearing_ftf_order`` ... ``bearing_bsf_order`` the bearings'
+    FTF, BPFO, BPFI, BSF per shaft revolution without slip, a fact of the machine like
+    its teeth; ``bearing`` the bearings' geometry, default the shipped one; since format
+    11); ``format_version`` the
     stream's format
     (:data:`~gear_sim_ros.topics.FORMAT_VERSION`).
     """
@@ -175,6 +177,9 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
     hz = defect_hz(cond.bearing_defects, bearing or BearingGeometry(),
                    cond.speed / (2 * math.pi), teeth[0] / teeth[1], cond.bearing_slip)
     cols.update({k: f8(v) for k, v in hz.items()})
+    orders = (bearing or BearingGeometry()).orders()
+    for k in ("ftf", "bpfo", "bpfi", "bsf"):
+        cols[f"bearing_{k}_order"] = f8(orders[k])
     cols["teeth_pinion"] = np.array([teeth[0]], np.int32)
     cols["teeth_gear"] = np.array([teeth[1]], np.int32)
     cols["ratio"] = f8(teeth[0] / teeth[1])

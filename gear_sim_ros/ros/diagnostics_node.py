@@ -139,7 +139,8 @@ class DiagnosticsNode(Node):
     def _make_monitor(self, window_s: float, hop_s: float, win: str, n_h: int,
                       n_sb: int) -> WindowedMonitor:
         m = WindowedMonitor(self.gear, self.sample_rate, window_s, hop_s, self.channels, win,
-                            n_h, n_sb, shaft_hz=self.shaft_hz, tacho=self.tacho)
+                            n_h, n_sb, shaft_hz=self.shaft_hz, tacho=self.tacho,
+                            envelope=bool(self.get_parameter("envelope").value))
         return m
 
     def _thresholds(self, names: Sequence[str], warn: Sequence[float],
@@ -267,7 +268,10 @@ class DiagnosticsNode(Node):
             v = r.values
             summary = (f"SER1 {v['ser_1'][c]:.3g}, SI1 {v['si_1'][c]:.3g} m/s^2"
                        + (f", FM4 {v['fm4'][c]:.3g}" if "fm4" in v else "")
-                       + f", RMS {v['rms'][c]:.3g} m/s^2")
+                       + f", RMS {v['rms'][c]:.3g} m/s^2"
+                       + (f", BPFO/BPFI/BSF (pinion) {v['bpfo_pinion'][c]:.3g}/"
+                          f"{v['bpfi_pinion'][c]:.3g}/{v['bsf_pinion'][c]:.3g}"
+                          if "bpfo_pinion" in v else ""))
             if r.nonstationary:
                 hits = hits + [f"non-stationary window: the speed varies "
                                f"{r.speed_variation:+.1%} across it"]

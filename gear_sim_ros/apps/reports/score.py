@@ -110,7 +110,16 @@ def _teeth(params: dict) -> dict:
     tacho = params.get("sensors", {}).get("tacho")
     return {"teeth_pinion": int(geo["teeth_pinion"]), "teeth_gear": int(geo["teeth_gear"]),
             "tacho_pulses_per_rev": int(tacho["pulses_per_rev"]) if tacho else None,
-            "tacho_shaft": str(tacho["shaft"]) if tacho else None}
+            "tacho_shaft": str(tacho["shaft"]) if tacho else None,
+            "bearing_orders": bearing_orders(params.get("model", {}))}
+
+
+def bearing_orders(model: dict) -> list[float]:
+    """The bearings' FTF, BPFO, BPFI, BSF per shaft revolution from a parameters file's
+    ``model`` section."""
+    from ...physics.bearings import BearingGeometry
+    o = BearingGeometry.from_section(model).orders()
+    return [o["ftf"], o["bpfo"], o["bpfi"], o["bsf"]]
 
 
 

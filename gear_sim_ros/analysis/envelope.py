@@ -1,0 +1,159 @@
+"""Envelope analysis: the squared envelope spectrum, a kurtogram, bearing indicators.
+
+The usual bearing diagnostics (Randall and Antoni, "Rolling element bearing diagnostics
+- a tutorial", MSSP 25, 2011): band-pass the signal where the impacts ring, take the
+squared magnitude of its analytic signal (the squared envelope), and read its spectrum
+(the SES) at the defect frequencies and their harmonics.
+
+* :func:`squared_envelope_spectrum`: the band-pass and the analytic signal in one step,
+  in the frequency domain (the window's spectrum kept on the band's positive
+  frequencies only, doubled, transformed back): an ideal (brick-wall) band-pass;
+* :func:`kurtogram`: the band, where the spectral kurtosis is largest (Antoni and
+  Randall, "The spectral kurtosis: application to the vibratory surveillance and
+  diagnostics of rotating machines", MSSP 20, 2006): the SK of a short-time Fourier
+  transform, K(f) = <|X|^4> / <|X|^2>^2 - 2, for dyadic window lengths, and the band of
+  the largest, f +- 2 f_s / N_w (the main lobe of the Hann window: the frequencies that
+  bin's SK saw). This is the STFT kurtogram, not the
+  1/3-binary filter tree of Antoni's fast kurtogram (MSSP 21, 2007): the same
+  quantity, on fewer levels, at a cost per window of a few FFTs of its length;
+* :func:`defect_indicators`: each defect frequency's lines in the SES (harmonics 1 to
+  ``harmonics``, and for the inner race their sidebands at the shaft rate) against the
+  SES's median, as ratios.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import AnalysisError
+
+#: the kurtogram's window lengths (samples): 2^3 .. 2^8 by default
+KURTOGRAM_LEVELS = (8, 16, 32, 64, 128, 256)
+#: the kurtogram leaves the bins below this out (the shafts' orders and their harmonics)
+KURTOGRAM_LOW_HZ = 1000.0
+#: the lines are sought within this fraction of their frequency (a cage slip of 1-2 %,
+#: and the speed's error within a window)
+LINE_TOLERANCE = 0.02
+
+
+def squared_envelope_spectrum(x: np.ndarray, fs: float, band: tuple[float, float]
+                              ) -> tuple[np.ndarray, np.ndarray]:
+    """(frequencies, |SES|) of ``x`` (..., n) in ``band`` [Hz]: one-sided amplitudes of
+    the squared envelope's spectrum, its mean removed, so that a squared envelope
+    1 + m cos(2 pi f t) gives m at f."""
+    x = np.asarray(x, dtype=float)
+    n = x.shape[-1]
+    lo, hi = float(band[0]), float(band[1])
+    if not 0.0 <= lo < hi <= fs / 2:
+        raise AnalysisError(f"band = ({lo:g}, {hi:g}) Hz is not allowed: must satisfy "
+                            f"0 <= low < high <= {fs / 2:g} (the Nyquist frequency)")
+    X = np.fft.fft(x, axis=-1)
+    f = np.fft.fftfreq(n, 1.0 / fs)
+    keep = (f >= lo) & (f <= hi)
+    if not keep.any():
+        raise AnalysisError(f"band = ({lo:g}, {hi:g}) Hz holds no frequency bin of a "
+                            f"{n / fs:.3g} s window")
+    Z = np.where(keep, 2.0 * X, 0.0)
+    z = np.fft.ifft(Z, axis=-1)
+    e = z.real ** 2 + z.imag ** 2
+    e = e - e.mean(axis=-1, keepdims=True)
+    S = np.abs(np.fft.rfft(e, axis=-1)) / n
+    S[..., 1:] *= 2.0
+    return np.fft.rfftfreq(n, 1.0 / fs), S
+
+
+@dataclass(frozen=True)
+class Band:
+    """A kurtogram's choice: the band [Hz] and the spectral kurtosis there."""
+    low: float
+    high: float
+    kurtosis: float
+    window: int            # the STFT window length that found it (samples)
+
+    @property
+    def center(self) -> float:
+        return 0.5 * (self.low + self.high)
+
+
+def spectral_kurtosis(x: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """(bin index, K) of a 1-D signal's STFT with a Hann window of ``window`` samples and
+    a hop of a quarter of it."""
+    x = np.asarray(x, dtype=float)
+    hop = max(1, window // 4)
+    frames = (x.size - window) // hop + 1
+    if frames < 8:
+        raise AnalysisError(f"a window of {x.size} samples is too short for a kurtogram at "
+                            f"{window} samples (8 frames needed)")
+    idx = np.arange(window)[None, :] + hop * np.arange(frames)[:, None]
+    seg = (x[idx] - x.mean()) * np.hanning(window)[None, :]
+    p = np.abs(np.fft.rfft(seg, axis=-1)) ** 2
+    m2 = p.mean(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = (p * p).mean(axis=0) / (m2 * m2) - 2.0
+    k[~np.isfinite(k)] = 0.0
+    return np.arange(k.size), k
+
+
+def kurtogram(x: np.ndarray, fs: float, levels: Sequence[int] = KURTOGRAM_LEVELS,
+              low_hz: float = 0.0) -> Band:
+    """The band of the largest spectral kurtosis of ``x`` (1-D) over the STFT window
+    lengths ``levels``; bins below ``low_hz`` (and the DC and Nyquist bins) are left out
+    (the shaft and mesh lines of a gearbox are there)."""
+    best: Band | None = None
+    for w in levels:
+        if (np.asarray(x).size - w) // max(1, w // 4) + 1 < 8:
+            continue
+        b, k = spectral_kurtosis(x, w)
+        df = fs / w
+        f = b * df
+        ok = (f - 2 * df >= low_hz) & (b > 0) & (b < b.size - 1)
+        if not ok.any():
+            continue
+        i = int(np.argmax(np.where(ok, k, -np.inf)))
+        if best is None or k[i] > best.kurtosis:
+            # the Hann window's main lobe: the frequencies this bin's SK saw
+            best = Band(max(0.0, f[i] - 2 * df), min(fs / 2, f[i] + 2 * df), float(k[i]), w)
+    if best is None:
+        raise AnalysisError(f"no kurtogram level fits a window of {np.asarray(x).size} "
+                            "samples")
+    return best
+
+
+def line_amplitude(f: np.ndarray, S: np.ndarray, at: float, tolerance: float) -> np.ndarray:
+    """The largest SES line within ``at`` +- max(one bin, tolerance x at); NaN beyond the
+    spectrum."""
+    df = f[1] - f[0]
+    half = max(df, tolerance * at)
+    m = (f >= at - half) & (f <= at + half)
+    if at + half > f[-1] or not m.any():
+        return np.full(S.shape[:-1], math.nan)
+    return S[..., m].max(axis=-1)
+
+
+def defect_indicators(f: np.ndarray, S: np.ndarray, defects: dict[str, float],
+                      shaft_hz: float, harmonics: int = 3,
+                      sidebands: Sequence[str] = ("bpfi",),
+                      tolerance: float = LINE_TOLERANCE) -> dict[str, np.ndarray]:
+    """For each defect frequency (name -> Hz): the mean of its lines (harmonics 1 to
+    ``harmonics``; for the names in ``sidebands`` each harmonic's sidebands at +-
+    ``shaft_hz`` too) over the SES's median between ``shaft_hz`` / 2 and the highest line
+    sought: about 1 for a spectrum without lines there, far more with them."""
+    top = max(defects.values()) * (harmonics + 0.5) + shaft_hz
+    floor_band = (f >= 0.5 * shaft_hz) & (f <= top)
+    floor = np.median(S[..., floor_band], axis=-1) if floor_band.any() else \
+        np.full(S.shape[:-1], math.nan)
+    out = {}
+    for name, hz in defects.items():
+        lines = []
+        for k in range(1, harmonics + 1):
+            lines.append(line_amplitude(f, S, k * hz, tolerance))
+            if name in sidebands:
+                for side in (-shaft_hz, shaft_hz):
+                    lines.append(line_amplitude(f, S, k * hz + side, tolerance))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[name] = np.mean(lines, axis=0) / floor
+    return out
