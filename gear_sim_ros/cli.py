@@ -56,7 +56,7 @@ def _study_parser(p: argparse.ArgumentParser) -> None:
 def _bench_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("what", nargs="?", default="integrator",
                    choices=("integrator", "node", "diagnostics", "recording", "overload", "dataset",
-                            "view", "all"),
+                            "view", "bearing", "all"),
                    help="what to benchmark (default: %(default)s)")
     p.add_argument("--config", metavar="FILE", help="parameters file")
     p.add_argument("--seconds", type=float, default=10.0, metavar="S",
@@ -447,6 +447,9 @@ def _run_bench(args: argparse.Namespace) -> int:
     if args.what in ("dataset", "all"):
         from .apps.bench_dataset import run_dataset_benchmark
         run_dataset_benchmark(quick=args.quick)
+    if args.what in ("bearing", "all"):
+        from .apps.bench_bearing import run_bearing_cost
+        run_bearing_cost(quick=args.quick)
     if args.what in ("view", "all"):
         import importlib.util
         missing = [m for m in ("foxglove", "websockets") if importlib.util.find_spec(m) is None]

@@ -82,6 +82,8 @@ K, M, S, F, G = ("physics/kernel.py", "physics/model.py", "physics/mesh.py",
 CR, CRACK_TESTS = "physics/crack.py", ("test_crack.py",)
 #: a spall and pitting (their mutants run their tests)
 FL, FLANK_TESTS = "physics/flank.py", ("test_flank.py",)
+BR, BEARING_TESTS = "physics/bearings.py", ("test_bearings.py",)
+SP = "physics/speed_profile.py"
 
 MUTATIONS = (
     # --- equations of motion (kernel) -------------------------------------------------
@@ -221,6 +223,24 @@ MUTATIONS = (
              "                    r = rects[k:k + CHUNK]",
              "                    r = rects[k:k + CHUNK - 1]",
              "the last patch of every chunk of patches left out", FLANK_TESTS),
+    # --- bearing defects -----------------------------------------------------------------------
+    Mutation("bearing-bpfi-with-the-cage-added", BR,
+             '"bpfi": n * (1.0 - ftf)', '"bpfi": n * (1.0 + ftf)',
+             "BPFI as n (f_r + FTF)", BEARING_TESTS),
+    Mutation("bearing-jitter-accumulates-twice", BR,
+             "            steps = 1.0 + self.jitter * eps",
+             "            steps = 1.0 + 2.0 * self.jitter * eps",
+             "the impacts' jitter twice the asked standard deviation", BEARING_TESTS),
+    Mutation("bearing-inner-race-fixed", BR,
+             "            psi = psi + 2 * math.pi * turns\n",
+             "            psi = psi + 0.0 * turns\n",
+             "the inner-race defect does not turn with the shaft (no load-zone "
+             "modulation)", BEARING_TESTS),
+    Mutation("bearing-element-stiffness-per-element", BR,
+             "        return 4.0 * k / self.geom.elements",
+             "        return k / self.geom.elements",
+             "k_e as the lumped stiffness over n (the load zone's n / 4 forgotten)",
+             BEARING_TESTS),
     # --- friction coefficient and kinematics --------------------------------------------------
     Mutation("friction-sliding-reversed", F,
              "vs = u1 - u2", "vs = u2 - u1",
@@ -322,20 +342,20 @@ MUTATIONS = (
              "        piece = m * (edges[1:] ** (k + 1) - edges[:-1] ** (k + 1)) / (k + 2)",
              "the friction moments' integral of s^k", tests=REAL_GEAR_TESTS),
     # --- non-stationary operation: the set point, what carries over a change ----------------
-    Mutation("ns-ramp-from-the-old-target", SIM,
+    Mutation("ns-ramp-from-the-old-target", SP,
              '"w_from": old.value(i) - amp * math.sin(phase0)}', '"w_from": old.w_to}',
              "a new ramp starts from the old target, not from where the set point is",
              tests=NONSTATIONARY_TESTS),
-    Mutation("ns-fluctuation-phase-reset", SIM,
+    Mutation("ns-fluctuation-phase-reset", SP,
              "phase0 = math.fmod(old.phase(i), 2 * math.pi) if old is not None and old.amp "
              "else 0.0", "phase0 = 0.0",
              "the set point's fluctuation restarts its phase at every change",
              tests=NONSTATIONARY_TESTS),
-    Mutation("ns-ramp-continued-from-now", SIM,
+    Mutation("ns-ramp-continued-from-now", SP,
              '"w_from": old.w_from}', '"w_from": old.value(i)}',
              "a change during a ramp restarts its base from the current value",
              tests=NONSTATIONARY_TESTS),
-    Mutation("ns-ramp-end-not-a-knot", SIM,
+    Mutation("ns-ramp-end-not-a-knot", SP,
              "return min(k, self.ramp_end) if self.ramping(i) else k", "return k",
              "the ramp's end is not a knot: the set point overshoots its target",
              tests=NONSTATIONARY_TESTS),

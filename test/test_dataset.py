@@ -266,7 +266,7 @@ def test_load_gives_the_columns_from_each_format_alike(reference):
         ds.columns(1, channels=["mesh_stiffness"], source="npz")
 
 
-def test_case_files_decode_with_rclpy_as_the_simulator_node_publishes_them(reference):
+def test_case_files_decode_with_rclpy_as_the_simulator_node_publishes_them(reference, cfg):
     from mcap.reader import make_reader
     from rclpy.serialization import deserialize_message
     from rosgraph_msgs.msg import Clock
@@ -316,7 +316,7 @@ def test_case_files_decode_with_rclpy_as_the_simulator_node_publishes_them(refer
                 cond = Condition.from_engineering(**{
                     **{c: row[c] for c in CONDITION_KEYS}, "severity": sev})
                 want = condition_columns(cond, k, 51200.0, float(got["coulomb_mu"][0]),
-                                         (58, 47))
+                                         (58, 47), bearing=cfg.params.bearing_geometry)
                 assert list(got) == list(want)
                 for c in want:
                     assert got[c].dtype == want[c].dtype, c

@@ -281,7 +281,8 @@ def test_truncated_and_wrong_topic_files(recording, tmp_path):
     (["pipeline", "--ros-args", "-p", "window_s:=0.1"], "window_s = 0.1"),
     (["pipeline", "--ros-args", "-p", "severity:=1.5"], "severity = 1.5"),
     (["diagnostics", "--ros-args", "-p", "threshold_warn:=[1.0]"], "equal lengths"),
-    (["diagnostics", "--ros-args", "-p", "threshold_names:=[fm5,ser_1]"], "'fm5'"),
+    (["diagnostics", "--ros-args", "-p",
+      "threshold_names:=[fm5,ser_1,bpfo_pinion,bpfi_pinion,bsf_pinion]"], "'fm5'"),
     (["diagnostics", "--ros-args", "-p", "channels:=[foo]"], "channels"),
 ])
 def test_bad_node_input_is_one_line_and_nothing_runs(args, fragment, tmp_path):

@@ -237,7 +237,8 @@ def test_baselines_from_the_tacho_match_the_exact_angle_on_a_housing_channel(tmp
     job = {"path": str(out / ds.rows()[1]["file"]), "case_id": "c", "sample_rate_hz": 51200.0,
            "speed_rpm": 1500.0, "load_torque_nm": 20.0, "protocol": vars(proto),
            "detectors": ["fm4"], "teeth_pinion": 58, "teeth_gear": 47,
-           "tacho_pulses_per_rev": 10, "tacho_shaft": "pinion"}
+           "tacho_pulses_per_rev": 10, "tacho_shaft": "pinion",
+           "bearing_orders": [0.4, 3.6, 5.4, 2.4]}
     got = S.score_case(job)["detectors"]["fm4"]["scores"]
     cols = ds.columns(1, ["housing_output_y", "pinion_angle", "tacho"], source="mcap")
     eng = IndicatorEngine(GearSpec(58, 47))

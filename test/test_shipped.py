@@ -43,6 +43,8 @@ from test_launch import (  # noqa: F401  (fixtures)
 )
 from test_packaging import PKG, colcon_install, vibration_count  # noqa: F401
 
+from gear_sim_ros.apps import suites as S
+
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.install
 
@@ -111,8 +113,9 @@ def test_a_shipped_suite_builds_and_scores_from_the_install(colcon_install, tmp_
                                              .glob("*.yaml"))
     r = inst.run(tmp_path, "score", "--suite", "paper", "--smoke", "--workers", "0",
                  "--out", "report")
-    assert "suite paper-v1-smoke" in r.stderr, r.stderr[-2000:]
-    assert (tmp_path / "suites" / "paper-v1-smoke" / "manifest.parquet").is_file()
+    label = S.load_suite("paper", smoke=True).label          # paper-vVERSION-smoke
+    assert f"suite {label}" in r.stderr, r.stderr[-2000:]
+    assert (tmp_path / "suites" / label / "manifest.parquet").is_file()
     assert (tmp_path / "report" / "summary.json").is_file()
 
 

@@ -20,7 +20,7 @@ SHIPPED = sorted(p.stem for p in (ROOT / "config" / "benchmarks").glob("*.yaml")
 
 
 def test_the_shipped_suites_are_the_documented_ones():
-    assert SHIPPED == ["nonstationary", "paper", "realistic"] == S.names()
+    assert SHIPPED == ["bearing", "nonstationary", "paper", "realistic"] == S.names()
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -67,12 +67,13 @@ def test_a_suites_smoke_subset_builds_scores_and_is_reused(name, tmp_path):
     r = _gear_sim("score", "--suite", name, "--smoke", "--out", "report", "--workers", "0",
                   cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-3000:]
-    data = tmp_path / "suites" / f"{name}-v1-smoke"
+    version = S.load_suite(name).version
+    data = tmp_path / "suites" / f"{name}-v{version}-smoke"
     digest = D.load(data).hash
     assert f"hash {digest[:16]}" in r.stderr
     summary = json.loads((tmp_path / "report" / "summary.json").read_text())
     assert summary["dataset"]["hash"] == digest
-    assert summary["dataset"]["suite"]["label"] == f"{name}-v1-smoke"
+    assert summary["dataset"]["suite"]["label"] == f"{name}-v{version}-smoke"
     suite = S.load_suite(name, smoke=True)
     assert summary["protocol"]["channel"] == suite.protocol.channel
     assert summary["protocol"]["angle"] == suite.protocol.angle

@@ -8,7 +8,7 @@
 #   gear-sim score --suite realistic
 suite:
   name: realistic
-  version: 1
+  version: 2
   description: "grade 6 gears (an individual per case), housing accelerometers and tacho, EHL friction, random load, a broken tooth of 10 to 100 % in three shapes"
   protocol: {channel: housing_output_y, angle: tacho}
   smoke: {duration_s: 6.0, random: {cases: 1}, scenario: {onset_s: [2, 4]}}

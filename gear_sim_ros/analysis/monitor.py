@@ -148,9 +148,10 @@ class WindowedMonitor:
         if self.gaps.sample_rate is None:
             self.gaps.sample_rate = float(row["sample_rate_hz"][0])
         if "teeth_pinion" in row:      # the stream says which gears it comes from
-            orders = tuple(float(row[f"bearing_{k}_order"][0])
-                           for k in ("ftf", "bpfo", "bpfi", "bsf")) \
-                if "bearing_bpfo_order" in row and self.envelope else None
+            orders = None
+            if "bearing_bpfo_order" in row and self.envelope:
+                o = [float(row[f"bearing_{k}_order"][0]) for k in ("ftf", "bpfo", "bpfi", "bsf")]
+                orders = (o[0], o[1], o[2], o[3])
             gear = GearSpec(int(row["teeth_pinion"][0]), int(row["teeth_gear"][0]), orders)
             if gear != self.gear:
                 self.gear = gear

@@ -14,6 +14,7 @@ import sys
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -154,7 +155,7 @@ def parse_parameters(values: dict, path: Path | str | None = None,
         geometry = GearGeometry.from_table(**geo)
         # inertia_pinion / inertia_gear absent: None, a solid disc (ModelParams.ip, .ig)
         # a model parameter in another unit than SI (bearing_*_mm) becomes its SI field
-        mod = {}
+        mod: dict[str, Any] = {}
         for k, v in _group(values, "model", MODEL_KEYS, path).items():
             spec = spec_named(MODEL, "model." + k)
             mod[spec.field] = v if spec.si == 1.0 else spec.check(v) * spec.si

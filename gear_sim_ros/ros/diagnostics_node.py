@@ -31,7 +31,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import PointCloud2
 
 from .. import topics as T
-from ..analysis.indicators import GearSpec, IndicatorEngine, minimum_window
+from ..analysis.indicators import ENVELOPE_INDICATORS, GearSpec, IndicatorEngine, minimum_window
 from ..analysis.monitor import ACC_CHANNELS, WindowedMonitor, WindowResult
 from ..analysis.spectrum import WINDOWS
 from ..config import read_parameters
@@ -165,8 +165,9 @@ class DiagnosticsNode(Node):
                              cur["threshold_error"])
         except ValueError as e:
             return str(e)
+        # the envelope indicators come when the stream gives the bearings' orders
         known = IndicatorEngine(self.gear, int(cur["n_harmonics"]),
-                                int(cur["n_sidebands"])).names()
+                                int(cur["n_sidebands"])).names() + list(ENVELOPE_INDICATORS)
         unknown = [n for n in cur["threshold_names"] if n not in known]
         if unknown:
             return (f"threshold_names = {list(cur['threshold_names'])!r} is not allowed: "

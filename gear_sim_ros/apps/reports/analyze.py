@@ -36,11 +36,12 @@ from ..analyze import (
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-TREND_INDICATORS = ("ser_1", "si_1", "fm4", "na4", "kurtosis", "rms")
-#: unit of each trend: si is a mean sideband amplitude; ser, FM4, NA4 and
-#: kurtosis are ratios of like quantities
+TREND_INDICATORS = ("ser_1", "si_1", "fm4", "na4", "kurtosis", "rms", "bpfo_pinion")
+#: unit of each trend: si is a mean sideband amplitude; ser, FM4, NA4, kurtosis and the
+#: envelope's BPFO lines (over the squared envelope spectrum's median: a recording of
+#: format 11 on; NaN before) are ratios of like quantities
 TREND_UNITS = {"ser_1": "-", "si_1": "m/s^2", "fm4": "-", "na4": "-", "kurtosis": "-",
-               "rms": "m/s^2"}
+               "rms": "m/s^2", "bpfo_pinion": "-"}
 
 
 def analyze_recording(path: str | os.PathLike[str], out_dir: str | os.PathLike[str],
@@ -190,7 +191,8 @@ def trends_figure(path: Path, rec: Recording, gaps: Sequence[Mapping[str, Any]],
         _shade(ax, rec.conditions, span[1])
         _mark_gaps(ax, gaps, label_y=0.5 if ax is axes[-1] else None)
     axes[0].set_title(f"indicators of {rec.channel} per window; shading: ground-truth "
-                      "severity, hatched: a root crack, dotted: a spall or pits"
+                      "severity, hatched: a root crack, dotted: a spall or pits, crossed: "
+                      "a bearing defect"
                       + ("; grey: gaps" if gaps else ""))
     axes[-1].set_xlabel("stream time [s] (window centre)")
     axes[-1].set_xlim(*span)
@@ -244,11 +246,19 @@ def _shade(ax: Axes, conditions: Sequence[Mapping[str, float]], end: float) -> N
         if spall_mm > 0 or pits > 0:
             ax.axvspan(starts[i], stop, fill=False, hatch="..", edgecolor="tab:green",
                        alpha=0.4, lw=0)
+        # a bearing defect (format 11 on): cross-hatched; before 11 none
+        bearing = [(k, c.get(f"{k}_width_mm", 0.0)) for k in ("outer_race", "inner_race",
+                                                              "element_defect")]
+        bearing = [(k, w) for k, w in bearing if w > 0]
+        if bearing:
+            ax.axvspan(starts[i], stop, fill=False, hatch="xx", edgecolor="tab:purple",
+                       alpha=0.3, lw=0)
         if subplot.is_first_row():
             model = FRICTION_MODELS[int(c["friction_model"])]
             crack = f" crack {crack_mm:g} mm" if crack_mm > 0 else ""
             crack += f" spall {spall_mm:g} mm" if spall_mm > 0 else ""
             crack += f" pits {pits:.0%}" if pits > 0 else ""
+            crack += "".join(f" {k.replace('_', ' ')} {w:g} mm" for k, w in bearing)
             label = f" {sev:.0%} {model}{crack}"
             if label != shown:
                 ax.text(starts[i], 0.96, label, transform=ax.get_xaxis_transform(),
