@@ -35,35 +35,50 @@ from .errors import AnalysisError
 KURTOGRAM_LEVELS = (8, 16, 32, 64, 128, 256)
 #: the kurtogram leaves the bins below this out (the shafts' orders and their harmonics)
 KURTOGRAM_LOW_HZ = 1000.0
+#: the squared envelope spectrum reaches at least this far (above the defect lines'
+#: third harmonics and their sidebands at the shafts' rates here)
+SES_TOP_HZ = 1000.0
 #: the lines are sought within this fraction of their frequency (a cage slip of 1-2 %,
 #: and the speed's error within a window)
 LINE_TOLERANCE = 0.02
 
 
-def squared_envelope_spectrum(x: np.ndarray, fs: float, band: tuple[float, float]
+def squared_envelope_spectrum(x: np.ndarray, fs: float, band: tuple[float, float],
+                              top_hz: float = SES_TOP_HZ, spectrum: np.ndarray | None = None
                               ) -> tuple[np.ndarray, np.ndarray]:
     """(frequencies, |SES|) of ``x`` (..., n) in ``band`` [Hz]: one-sided amplitudes of
     the squared envelope's spectrum, its mean removed, so that a squared envelope
-    1 + m cos(2 pi f t) gives m at f."""
+    1 + m cos(2 pi f t) gives m at f; on the window's own bins (fs / n apart) up to at
+    least ``top_hz``. ``spectrum``: ``rfft(x)`` if the caller has it.
+
+    The band's bins, moved to baseband, are transformed back on m points (m at least
+    twice the band's bins, so that the squared envelope, of twice the band's width, is
+    not aliased, and enough for ``top_hz``): the complex envelope at a lower rate, the
+    same lines as the full-length analytic signal."""
     x = np.asarray(x, dtype=float)
     n = x.shape[-1]
     lo, hi = float(band[0]), float(band[1])
     if not 0.0 <= lo < hi <= fs / 2:
         raise AnalysisError(f"band = ({lo:g}, {hi:g}) Hz is not allowed: must satisfy "
                             f"0 <= low < high <= {fs / 2:g} (the Nyquist frequency)")
-    X = np.fft.fft(x, axis=-1)
-    f = np.fft.fftfreq(n, 1.0 / fs)
-    keep = (f >= lo) & (f <= hi)
-    if not keep.any():
+    df = fs / n
+    k0, k1 = int(math.ceil(lo / df)), int(math.floor(hi / df))
+    k1 = min(k1, n // 2)
+    if k1 < k0:
         raise AnalysisError(f"band = ({lo:g}, {hi:g}) Hz holds no frequency bin of a "
                             f"{n / fs:.3g} s window")
-    Z = np.where(keep, 2.0 * X, 0.0)
-    z = np.fft.ifft(Z, axis=-1)
+    X = np.fft.rfft(x, axis=-1) if spectrum is None else spectrum
+    nb = k1 - k0 + 1
+    m = 1 << max(int(math.ceil(math.log2(2 * nb + 2))),
+                 int(math.ceil(math.log2(2 * top_hz / df + 2))))
+    Z = np.zeros(X.shape[:-1] + (m,), dtype=complex)
+    Z[..., :nb] = 2.0 * X[..., k0:k1 + 1]
+    z = np.fft.ifft(Z, axis=-1) * (m / n)
     e = z.real ** 2 + z.imag ** 2
     e = e - e.mean(axis=-1, keepdims=True)
-    S = np.abs(np.fft.rfft(e, axis=-1)) / n
+    S = np.abs(np.fft.rfft(e, axis=-1)) / m
     S[..., 1:] *= 2.0
-    return np.fft.rfftfreq(n, 1.0 / fs), S
+    return np.arange(S.shape[-1]) * df, S
 
 
 @dataclass(frozen=True)
@@ -81,16 +96,17 @@ class Band:
 
 def spectral_kurtosis(x: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
     """(bin index, K) of a 1-D signal's STFT with a Hann window of ``window`` samples and
-    a hop of a quarter of it."""
+    a hop of half of it (Hann windows overlapping by half)."""
     x = np.asarray(x, dtype=float)
-    hop = max(1, window // 4)
+    hop = max(1, window // 2)
     frames = (x.size - window) // hop + 1
     if frames < 8:
         raise AnalysisError(f"a window of {x.size} samples is too short for a kurtogram at "
                             f"{window} samples (8 frames needed)")
-    idx = np.arange(window)[None, :] + hop * np.arange(frames)[:, None]
-    seg = (x[idx] - x.mean()) * np.hanning(window)[None, :]
-    p = np.abs(np.fft.rfft(seg, axis=-1)) ** 2
+    frames_view = np.lib.stride_tricks.sliding_window_view(x, window)[::hop][:frames]
+    seg = (frames_view - x.mean()) * np.hanning(window)
+    X = np.fft.rfft(seg, axis=-1)
+    p = X.real * X.real + X.imag * X.imag
     m2 = p.mean(axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         k = (p * p).mean(axis=0) / (m2 * m2) - 2.0
@@ -105,7 +121,7 @@ def kurtogram(x: np.ndarray, fs: float, levels: Sequence[int] = KURTOGRAM_LEVELS
     (the shaft and mesh lines of a gearbox are there)."""
     best: Band | None = None
     for w in levels:
-        if (np.asarray(x).size - w) // max(1, w // 4) + 1 < 8:
+        if (np.asarray(x).size - w) // max(1, w // 2) + 1 < 8:
             continue
         b, k = spectral_kurtosis(x, w)
         df = fs / w
@@ -125,13 +141,13 @@ def kurtogram(x: np.ndarray, fs: float, levels: Sequence[int] = KURTOGRAM_LEVELS
 
 def line_amplitude(f: np.ndarray, S: np.ndarray, at: float, tolerance: float) -> np.ndarray:
     """The largest SES line within ``at`` +- max(one bin, tolerance x at); NaN beyond the
-    spectrum."""
+    spectrum (``f``: uniform bins from 0)."""
     df = f[1] - f[0]
     half = max(df, tolerance * at)
-    m = (f >= at - half) & (f <= at + half)
-    if at + half > f[-1] or not m.any():
+    a, b = int(math.ceil((at - half) / df - 1e-9)), int(math.floor((at + half) / df + 1e-9))
+    if b >= f.size or b < a or a < 0:
         return np.full(S.shape[:-1], math.nan)
-    return S[..., m].max(axis=-1)
+    return S[..., a:b + 1].max(axis=-1)
 
 
 def defect_indicators(f: np.ndarray, S: np.ndarray, defects: dict[str, float],

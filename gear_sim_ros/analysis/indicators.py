@@ -323,7 +323,7 @@ class IndicatorEngine:
             with np.errstate(divide="ignore", invalid="ignore"):
                 out[f"ser_{k}"] = (row[:, :6].sum(axis=-1) + row[:, 7:].sum(axis=-1)) / mesh
         if self.gear.bearing_orders is not None:
-            out.update(self._envelope(x, fs, shaft_hz))
+            out.update(self._envelope(x, fs, shaft_hz, spec))
         if angle is not None:
             avg, revs = kernels.tsa_resample(x, np.asarray(angle, dtype=float),
                                           self.tsa_points)
@@ -332,7 +332,8 @@ class IndicatorEngine:
             out["tsa_revolutions"] = np.full(x.shape[0], revs, dtype=float)
         return out
 
-    def _envelope(self, x: np.ndarray, fs: float, shaft_hz: float) -> dict:
+    def _envelope(self, x: np.ndarray, fs: float, shaft_hz: float,
+                  spec: np.ndarray | None = None) -> dict:
         """The envelope indicators (:mod:`.envelope`) of each channel: the band of the
         kurtogram of its first :data:`KURTOGRAM_SAMPLES` samples (or ``envelope_band``),
         the squared envelope spectrum there, and the lines of each shaft's bearing defect
@@ -348,7 +349,8 @@ class IndicatorEngine:
                 band, sk = (b.low, b.high), b.kurtosis
             else:
                 band, sk = self.envelope_band, math.nan
-            f, S = E.squared_envelope_spectrum(x[c], fs, band)
+            f, S = E.squared_envelope_spectrum(x[c], fs, band,
+                                               spectrum=None if spec is None else spec[c])
             out["sk"][c], out["envelope_hz"][c] = sk, 0.5 * (band[0] + band[1])
             for shaft, fr in (("pinion", shaft_hz), ("gear", shaft_hz * ratio)):
                 ind = E.defect_indicators(f, S, {"bpfo": bpfo * fr, "bpfi": bpfi * fr,

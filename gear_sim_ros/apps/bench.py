@@ -380,6 +380,20 @@ def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20) -> None:
           f"{'met' if per / window_s < 0.02 else 'NOT met'}")
     print(f"  baseline: one bare rfft of the window  : {fft * 1e3:7.2f} ms; ratio {per / fft:.1f} "
           f"(target <= 3 -> {'met' if per / fft <= 3 else 'NOT met'})")
+    # the envelope indicators (with the bearings' orders): a kurtogram and a squared
+    # envelope spectrum per channel on top; their own figure, against the window
+    o = cfg.params.bearing_geometry.orders()
+    env = IndicatorEngine(GearSpec(cfg.params.geometry.teeth_pinion,
+                                   cfg.params.geometry.teeth_gear,
+                                   (o["ftf"], o["bpfo"], o["bpfi"], o["bsf"])))
+    env.compute(x, fs, 25.0, angle)
+    t = time.perf_counter()
+    for _ in range(windows):
+        env.compute(x, fs, 25.0, angle)
+    full = (time.perf_counter() - t) / windows
+    print(f"  with the envelope indicators (kurtogram, SES, bearing lines per channel): "
+          f"{full * 1e3:7.2f} ms = {full / window_s * 100:.2f} % of the window, "
+          f"{(full - per) * 1e3:.2f} ms of it the envelope's ({(full - per) / fft:.1f} rffts)")
 
 
 def run_recording_benchmark(seconds: float = 600.0, out: str | None = None) -> None:
