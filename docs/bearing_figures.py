@@ -73,15 +73,17 @@ def main() -> None:
              "inner race": [f["bpfi"] * k for k in (1, 2, 3)] + [25.0],
              "rolling element": [2 * f["bsf"] * k for k in (1, 2, 3)] + [f["ftf"]]}
     fig, ax = plt.subplots(len(CASES), 3, figsize=(13, 9), constrained_layout=True)
-    rows = ["| case | band (kHz) | SK | bpfo_pinion | bpfi_pinion | bsf_pinion | RK4 s per "
-            "simulated s |", "|---|---|---|---|---|---|---|"]
+    rows = ["| case | band centre (kHz) | SK | bpfo_pinion | bpfi_pinion | bsf_pinion | RK4 s "
+            "per simulated s |", "|---|---|---|---|---|---|---|"]
     for i, (name, ch) in enumerate(CASES.items()):
         b, wall = run(cfg, **ch)
         x = b.acc[:, 1]
-        v = eng.compute(x[None, :int(FS)], FS, 25.0)
+        # the diagnostics' view: the first second, with the exact angle (the pinion's
+        # synchronous part off before the envelope)
+        v = eng.compute(x[None, :int(FS)], FS, 25.0, b.column("pinion_angle")[:int(FS)])
         band = kurtogram(x[:16384], FS, low_hz=1000.0)
-        rows.append(f"| {name} | {band.low / 1e3:.1f}-{band.high / 1e3:.1f} | "
-                    f"{band.kurtosis:.2f} | {v['bpfo_pinion'][0]:.1f} | "
+        rows.append(f"| {name} | {v['envelope_hz'][0] / 1e3:.1f} | "
+                    f"{v['sk'][0]:.2f} | {v['bpfo_pinion'][0]:.1f} | "
                     f"{v['bpfi_pinion'][0]:.1f} | {v['bsf_pinion'][0]:.1f} | "
                     f"{wall / SECONDS:.3f} |")
         t = np.arange(x.size) / FS

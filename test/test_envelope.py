@@ -91,3 +91,39 @@ def test_the_engine_gives_envelope_indicators_with_the_bearings_orders(cfg):
     assert out["healthy"]["bpfo_pinion"][y] < 6          # below its WARN level
     assert out["outer"]["bpfo_pinion"][y] > 3 * out["outer"]["bpfi_pinion"][y]
     assert out["outer"]["sk"][y] > 3 * out["healthy"]["sk"][y]
+
+
+def test_the_synchronous_part_is_what_the_tsa_averaged():
+    """A signal periodic in the angle (the mesh's 58th order and the 3rd) is its own
+    synchronous part, to the TSA grid's linear interpolation."""
+    from gear_sim_ros.analysis.indicators import synchronous_part
+    from gear_sim_ros.analysis.kernels import tsa_resample
+    n = 51200
+    angle = np.mod(2 * np.pi * 25.0 * np.arange(n) / FS + 0.3, 2 * np.pi)
+    x = np.stack([np.sin(58 * angle), np.cos(3 * angle) + 0.5])
+    avg, revs = tsa_resample(x, angle, 2048)
+    assert revs == 24
+    rest = x - synchronous_part(avg, angle)
+    # two linear interpolations (the samples onto the TSA's grid, the grid back onto the
+    # samples), each off by at most (2 pi 58 / 2048)^2 / 8 of the 58th order here (both
+    # grids 2048 points a turn)
+    one = (2 * np.pi * 58 / 2048) ** 2 / 8
+    assert np.abs(rest[0]).max() < 2 * one
+    assert np.abs(rest[0]).max() > 0.5 * one        # the bound is not loose
+    assert np.abs(rest[1]).max() < 1e-4
+
+
+def test_a_healthy_gearbox_without_noise_stays_below_the_warn_level(cfg):
+    """Noise-free, the healthy gears' envelope is a comb of gear lines; with the
+    pinion-synchronous part taken off first, no channel reaches the diagnostics' WARN
+    level (6) on any bearing indicator; without it, some do."""
+    g = cfg.params.bearing_geometry.orders()
+    eng = IndicatorEngine(GearSpec(58, 47, (g["ftf"], g["bpfo"], g["bpfi"], g["bsf"])))
+    sim = GearboxSimulator(cfg.params, Condition())
+    sim.advance(int(3 * FS))                 # into the periodic steady state
+    b = sim.advance(int(FS))
+    v = eng.compute(b.acc.T, FS, 25.0, b.column("pinion_angle"))
+    names = [f"{k}_{s}" for k in ("bpfo", "bpfi", "bsf") for s in ("pinion", "gear")]
+    assert max(float(v[k].max()) for k in names) < 6, {k: v[k] for k in names}
+    raw = eng.compute(b.acc.T, FS, 25.0)
+    assert max(float(raw[k].max()) for k in names) >= 6

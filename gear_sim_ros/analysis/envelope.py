@@ -150,16 +150,38 @@ def line_amplitude(f: np.ndarray, S: np.ndarray, at: float, tolerance: float) ->
     return S[..., a:b + 1].max(axis=-1)
 
 
+def shaft_order_bins(f: np.ndarray, rates_hz: Sequence[float]) -> np.ndarray:
+    """A mask of the bins within one bin of a whole order of any of ``rates_hz`` (the
+    shafts' rates): the gears' lines in a squared envelope spectrum."""
+    df = f[1] - f[0]
+    mask = np.zeros(f.size, dtype=bool)
+    for rate in rates_hz:
+        if rate <= 0:
+            continue
+        k = np.rint(np.arange(1, int(f[-1] / rate) + 1) * rate / df).astype(np.int64)
+        for d in (-1, 0, 1):
+            j = k + d
+            mask[j[(j >= 0) & (j < f.size)]] = True
+    return mask
+
+
 def defect_indicators(f: np.ndarray, S: np.ndarray, defects: dict[str, float],
                       shaft_hz: float, harmonics: int = 3,
                       sidebands: Sequence[str] = ("bpfi",),
-                      tolerance: float = LINE_TOLERANCE) -> dict[str, np.ndarray]:
+                      tolerance: float = LINE_TOLERANCE,
+                      orders_of: Sequence[float] = ()) -> dict[str, np.ndarray]:
     """For each defect frequency (name -> Hz): the mean of its lines (harmonics 1 to
     ``harmonics``; for the names in ``sidebands`` each harmonic's sidebands at +-
     ``shaft_hz`` too) over the SES's median between ``shaft_hz`` / 2 and the highest line
-    sought: about 1 for a spectrum without lines there, far more with them."""
+    sought: about 1 for a spectrum without lines there, far more with them. The bins of
+    the whole orders of ``orders_of`` (the shafts' rates: the gears' lines) are left out
+    of both (a line is not sought there); a defect frequency is never a whole order."""
     top = max(defects.values()) * (harmonics + 0.5) + shaft_hz
     floor_band = (f >= 0.5 * shaft_hz) & (f <= top)
+    if orders_of:
+        gears = shaft_order_bins(f, orders_of)
+        S = np.where(gears, 0.0, S)             # no line is sought there
+        floor_band &= ~gears
     floor = np.median(S[..., floor_band], axis=-1) if floor_band.any() else \
         np.full(S.shape[:-1], math.nan)
     out = {}

@@ -322,24 +322,36 @@ class IndicatorEngine:
             out[f"si_{k}"] = 0.5 * (row[:, 5] + row[:, 7])
             with np.errstate(divide="ignore", invalid="ignore"):
                 out[f"ser_{k}"] = (row[:, :6].sum(axis=-1) + row[:, 7:].sum(axis=-1)) / mesh
-        if self.gear.bearing_orders is not None:
-            out.update(self._envelope(x, fs, shaft_hz, spec))
+        avg, revs = None, 0
         if angle is not None:
             avg, revs = kernels.tsa_resample(x, np.asarray(angle, dtype=float),
                                           self.tsa_points)
+        if self.gear.bearing_orders is not None:
+            sync = None if angle is None or avg is None or revs < 1 else \
+                synchronous_part(avg, np.asarray(angle, dtype=float))
+            out.update(self._envelope(x, fs, shaft_hz, spec, sync))
+        if angle is not None:
+            assert avg is not None
             if revs >= 1:
                 out.update(tsa_metrics(avg, self.gear.teeth_pinion, self.n_harmonics, self.na4))
             out["tsa_revolutions"] = np.full(x.shape[0], revs, dtype=float)
         return out
 
     def _envelope(self, x: np.ndarray, fs: float, shaft_hz: float,
-                  spec: np.ndarray | None = None) -> dict:
+                  spec: np.ndarray | None = None, sync: np.ndarray | None = None) -> dict:
         """The envelope indicators (:mod:`.envelope`) of each channel: the band of the
         kurtogram of its first :data:`KURTOGRAM_SAMPLES` samples (or ``envelope_band``),
         the squared envelope spectrum there, and the lines of each shaft's bearing defect
-        frequencies over its median."""
+        frequencies over its median. ``sync``: the pinion-synchronous part of ``x`` (its
+        TSA at each sample's angle), taken off first when given: the mesh and every
+        order of the pinion are the gears', and left in, their comb of lines in the
+        envelope would stand beside the defect's (Randall and Antoni 2011 separate the
+        gears' deterministic part before envelope analysis)."""
         from . import envelope as E
         assert self.gear.bearing_orders is not None
+        if sync is not None:
+            x = x - sync
+            spec = None
         _ftf, bpfo, bpfi, bsf = self.gear.bearing_orders
         ratio = self.gear.teeth_pinion / self.gear.teeth_gear
         out: dict = {k: np.empty(x.shape[0]) for k in ENVELOPE_INDICATORS}
@@ -354,7 +366,8 @@ class IndicatorEngine:
             out["sk"][c], out["envelope_hz"][c] = sk, 0.5 * (band[0] + band[1])
             for shaft, fr in (("pinion", shaft_hz), ("gear", shaft_hz * ratio)):
                 ind = E.defect_indicators(f, S, {"bpfo": bpfo * fr, "bpfi": bpfi * fr,
-                                                 "bsf": 2 * bsf * fr}, fr)
+                                                 "bsf": 2 * bsf * fr}, fr,
+                                          orders_of=(shaft_hz, shaft_hz * ratio))
                 for k, v in ind.items():
                     out[f"{k}_{shaft}"][c] = v
         return out
@@ -430,6 +443,19 @@ class IndicatorEngine:
                                        self._na4_reference))
             out["tsa_revolutions"] = np.full(x.shape[0], revs, dtype=float)
         return out
+
+
+def synchronous_part(avg: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """The TSA ``avg`` (channels, points per revolution; point k at angle 2 pi k / points,
+    as :func:`.kernels.tsa_resample` gives it) at each sample's ``angle`` [rad]: linear
+    and periodic (a shaft turning backwards reads its average at -angle)."""
+    pts = avg.shape[-1]
+    a = np.unwrap(np.asarray(angle, dtype=float))
+    if a[-1] < a[0]:
+        a = -a
+    u = np.mod(a, 2 * math.pi) * (pts / (2 * math.pi))
+    grid = np.arange(pts + 1)
+    return np.stack([np.interp(u, grid, np.append(row, row[0])) for row in avg])
 
 
 def _interpolation_gain(a_k: np.ndarray, a_n: np.ndarray, win: str) -> np.ndarray:
