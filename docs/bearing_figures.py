@@ -78,9 +78,10 @@ def main() -> None:
     for i, (name, ch) in enumerate(CASES.items()):
         b, wall = run(cfg, **ch)
         x = b.acc[:, 1]
-        # the diagnostics' view: the first second, with the exact angle (the pinion's
-        # synchronous part off before the envelope)
-        v = eng.compute(x[None, :int(FS)], FS, 25.0, b.column("pinion_angle")[:int(FS)])
+        # the diagnostics' view of the second second (past the start's transient), with
+        # the exact angle (the pinion's synchronous part off before the envelope)
+        w = slice(int(FS), int(2 * FS))
+        v = eng.compute(x[None, w], FS, 25.0, b.column("pinion_angle")[w])
         band = kurtogram(x[:16384], FS, low_hz=1000.0)
         rows.append(f"| {name} | {v['envelope_hz'][0] / 1e3:.1f} | "
                     f"{v['sk'][0]:.2f} | {v['bpfo_pinion'][0]:.1f} | "
