@@ -191,8 +191,7 @@ def trends_figure(path: Path, rec: Recording, gaps: Sequence[Mapping[str, Any]],
         _shade(ax, rec.conditions, span[1])
         _mark_gaps(ax, gaps, label_y=0.5 if ax is axes[-1] else None)
     axes[0].set_title(f"indicators of {rec.channel} per window; shading: ground-truth "
-                      "severity, hatched: a root crack, dotted: a spall or pits, crossed: "
-                      "a bearing defect"
+                      "severity; hatched: root crack; dotted: spall, pits; crossed: bearing"
                       + ("; grey: gaps" if gaps else ""))
     axes[-1].set_xlabel("stream time [s] (window centre)")
     axes[-1].set_xlim(*span)
