@@ -219,3 +219,16 @@ def test_the_catalogue_and_the_ground_truth_carry_the_defects(cfg):
         g.frequencies(25.0 * 58 / 47, 0.01)["bsf"])
     assert math.isnan(cols["inner_race_hz"][0])
     assert cols["element_defect_bearing"][0] == 3
+
+
+def test_a_change_of_slip_keeps_the_events_and_the_cage_continuous():
+    g = BearingGeometry()
+    d = BearingDefect("rolling_element", "pinion_a", 0.4e-3, 1e-4)
+    t = DefectTrack(d, g, 0.0, 0.0, 3, 0.0)
+    before = t.rows(np.array([9.999, 10.0]))
+    p_before = t.per_turn * 10.0 + t.offset
+    t.retune(d, 0.02, 10.0)
+    after = t.rows(np.array([10.0, 10.001]))
+    assert t.per_turn * 10.0 + t.offset == pytest.approx(p_before, abs=1e-9)
+    # the element's direction at 10 turns is the same before and after the change
+    np.testing.assert_allclose(after[0, :2], before[1, :2], atol=1e-12)

@@ -260,6 +260,9 @@ class DefectTrack:
         self.per_turn = defect.events_per_turn(geom, slip)
         self.offset = -self.per_turn * turns_now
         self._slip = slip
+        #: the cage's angle [turns] is ftf x turns + this (kept continuous over a change
+        #: of slip); an element defect's orbit
+        self._cage_offset = 0.0
         # events at -1.5, -0.5, then 0.5 + jittered intervals: the first one half an
         # interval after the defect appears
         self._T = np.array([-1.5, -0.5, 0.5])
@@ -273,6 +276,8 @@ class DefectTrack:
             p_now = self.per_turn * turns_now + self.offset
             self.per_turn = per_turn
             self.offset = p_now - per_turn * turns_now
+        old, new = self.geom.orders(self._slip)["ftf"], self.geom.orders(slip)["ftf"]
+        self._cage_offset += (old - new) * turns_now
         self._slip = slip
 
     def _extend(self, p_max: float) -> None:
@@ -316,7 +321,7 @@ class DefectTrack:
         if d.kind == "inner_race":
             psi = psi + 2 * math.pi * turns
         elif d.kind == "rolling_element":
-            psi = psi + 2 * math.pi * g.orders(self._slip)["ftf"] * turns
+            psi = psi + 2 * math.pi * (g.orders(self._slip)["ftf"] * turns + self._cage_offset)
         out = np.empty((p.size, 3))
         out[:, 0] = np.cos(psi)
         out[:, 1] = np.sin(psi)
