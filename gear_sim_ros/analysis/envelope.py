@@ -91,6 +91,7 @@ class Band:
 
     @property
     def center(self) -> float:
+        """The band's centre [Hz]."""
         return 0.5 * (self.low + self.high)
 
 

@@ -146,6 +146,7 @@ class BearingGeometry:
 
     @property
     def inner_radius(self) -> float:
+        """Radius of the inner race's contact [m]."""
         return 0.5 * (self.pitch_diameter - self.element_diameter * math.cos(self.contact_angle))
 
     def curvature(self, race: str) -> float:
@@ -166,6 +167,7 @@ class BearingGeometry:
 
 
 def shaft_of(bearing: str) -> str:
+    """The shaft a bearing sits on: "pinion" or "gear"."""
     return bearing.partition("_")[0]
 
 
@@ -218,6 +220,7 @@ class BearingDefect:
                                  "element pitch: one element at a time meets the defect)")
 
     def events_per_turn(self, geom: BearingGeometry, slip: float) -> float:
+        """Impacts per revolution of the bearing's shaft: BPFO, BPFI or 2 BSF per f_r."""
         o = geom.orders(slip)
         if self.kind == "outer_race":
             return o["bpfo"]
@@ -348,6 +351,7 @@ class BearingDefects:
 
     @property
     def active(self) -> bool:
+        """A defect is present (the kernel gets rows)."""
         return bool(self.tracks)
 
     def element_stiffness(self, bearing: str) -> float:
