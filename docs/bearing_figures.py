@@ -66,9 +66,7 @@ def main() -> None:
     g = cfg.params.bearing_geometry
     f = g.frequencies(25.0)
     print(frequencies_table(cfg))
-    orders = g.orders()
-    eng = IndicatorEngine(GearSpec(58, 47, (orders["ftf"], orders["bpfo"], orders["bpfi"],
-                                            orders["bsf"])))
+    eng = IndicatorEngine(GearSpec(58, 47, g.order_tuple()))
     marks = {"outer race": [f["bpfo"] * k for k in (1, 2, 3)],
              "inner race": [f["bpfi"] * k for k in (1, 2, 3)] + [25.0],
              "rolling element": [2 * f["bsf"] * k for k in (1, 2, 3)] + [f["ftf"]]}

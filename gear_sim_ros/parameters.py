@@ -474,6 +474,19 @@ RECORDER = (
 )
 
 
+def model_fields(section: dict) -> dict[str, Any]:
+    """A parameters file's ``model`` section as ModelParams' fields: a value given in
+    another unit than SI (``bearing_*_mm``, ``_deg``) checked and converted; keys that
+    are no model parameter are left out (the file's reader refuses them)."""
+    by_short = {s.short: s for s in MODEL}
+    out: dict[str, Any] = {}
+    for k, v in section.items():
+        spec = by_short.get(k)
+        if spec is not None:
+            out[spec.field] = v if spec.si == 1.0 else spec.check(v) * spec.si
+    return out
+
+
 def spec_named(specs: Iterable[ParamSpec], name: str) -> ParamSpec:
     """The spec of ``name`` in a table (KeyError if it has none)."""
     for s in specs:

@@ -127,3 +127,16 @@ def test_a_healthy_gearbox_without_noise_stays_below_the_warn_level(cfg):
     assert max(float(v[k].max()) for k in names) < 6, {k: v[k] for k in names}
     raw = eng.compute(b.acc.T, FS, 25.0)
     assert max(float(raw[k].max()) for k in names) >= 6
+
+
+def test_a_given_envelope_band_replaces_the_kurtogram(cfg):
+    """``IndicatorEngine.envelope_band`` set: every channel's envelope is taken there (its
+    centre reported), and no kurtosis is claimed for a band nobody measured."""
+    eng = IndicatorEngine(GearSpec(58, 47, cfg.params.bearing_geometry.order_tuple()))
+    eng.envelope_band = (3000.0, 6000.0)
+    sim = GearboxSimulator(cfg.params, Condition(sensor_noise=1.0, outer_race_width=0.5e-3))
+    b = sim.advance(int(FS))
+    v = eng.compute(b.acc.T, FS, 25.0)
+    assert np.all(v["envelope_hz"] == 4500.0)
+    assert np.all(np.isnan(v["sk"]))
+    assert v["bpfo_pinion"][1] > 12

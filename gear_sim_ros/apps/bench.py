@@ -382,10 +382,9 @@ def run_diagnostics_benchmark(window_s: float = 1.0, windows: int = 20) -> None:
           f"(target <= 3 -> {'met' if per / fft <= 3 else 'NOT met'})")
     # the envelope indicators (with the bearings' orders): a kurtogram and a squared
     # envelope spectrum per channel on top; their own figure, against the window
-    o = cfg.params.bearing_geometry.orders()
     env = IndicatorEngine(GearSpec(cfg.params.geometry.teeth_pinion,
                                    cfg.params.geometry.teeth_gear,
-                                   (o["ftf"], o["bpfo"], o["bpfi"], o["bsf"])))
+                                   cfg.params.bearing_geometry.order_tuple()))
     env.compute(x, fs, 25.0, angle)
     t = time.perf_counter()
     for _ in range(windows):

@@ -14,12 +14,11 @@ import sys
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import yaml
 
 from ..errors import GearSimError
-from ..parameters import CONDITION_KEYS, MODEL, group_keys, spec_named
+from ..parameters import CONDITION_KEYS, group_keys, model_fields
 from ..physics.geometry import GearGeometry
 from ..physics.model import Condition, ModelParams
 from ..physics.sensors import SensorChainParams
@@ -154,11 +153,7 @@ def parse_parameters(values: dict, path: Path | str | None = None,
         geo = _group(values, "geometry", GEOMETRY_KEYS, path)
         geometry = GearGeometry.from_table(**geo)
         # inertia_pinion / inertia_gear absent: None, a solid disc (ModelParams.ip, .ig)
-        # a model parameter in another unit than SI (bearing_*_mm) becomes its SI field
-        mod: dict[str, Any] = {}
-        for k, v in _group(values, "model", MODEL_KEYS, path).items():
-            spec = spec_named(MODEL, "model." + k)
-            mod[spec.field] = v if spec.si == 1.0 else spec.check(v) * spec.si
+        mod = model_fields(_group(values, "model", MODEL_KEYS, path))
         smp = _group(values, "sampling", SAMPLING_KEYS, path)
         gears = _group(values, "gears", GEARS_KEYS, path)
         params = ModelParams(geometry=geometry, **mod,

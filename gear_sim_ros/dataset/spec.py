@@ -23,7 +23,7 @@ from .. import topics as T
 from ..config.errors import ConfigError
 from ..config.files import parse_yaml, read_text
 from ..errors import ParameterError
-from ..faults import FAULTS, IDEAL_GEARS_ONLY, faults_present, ideal_gears_only
+from ..faults import BEARING_FAULTS, FAULTS, IDEAL_GEARS_ONLY, faults_present, ideal_gears_only
 from ..parameters import CONDITION_KEYS, DATASET, GEARS, ParamSpec, condition_specs, spec_named
 from . import design as D
 from .errors import DatasetError
@@ -262,16 +262,14 @@ def _check_case(s: D.SpecChecker, cond: dict, gears: dict, model: _Model, what: 
 
 def _check_bearings(s: D.SpecChecker, cond: dict, model: _Model, what: str) -> None:
     """Refuse a bearing defect wider than its bearing allows."""
-    from ..physics.bearings import BearingGeometry, condition_defects
+    from ..physics.bearings import BearingGeometry, check_defects
     from ..physics.model import Condition
-    if not any(float(cond.get(f"{k}_width_mm", 0.0) or 0.0) > 0.0
-               for k in ("outer_race", "inner_race", "element_defect")):
+    if not set(faults_present(cond)) & set(BEARING_FAULTS):
         return
     try:
         c = Condition.from_engineering(**{k: v for k, v in cond.items() if k in CONDITION_KEYS})
-        geom = BearingGeometry.from_section(model.parameters.get("model", {}))
-        for d in condition_defects(c):
-            d.check_for(geom)
+        check_defects(c.bearing_defects,
+                      BearingGeometry.from_section(model.parameters.get("model", {})))
     except ParameterError as e:
         raise DatasetError(f"{s.source}: the case {what}: {e}") from None
 

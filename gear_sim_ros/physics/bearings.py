@@ -67,11 +67,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..faults import BEARING_FAULTS, FAULTS
+from ..parameters import model_fields
 
-#: the physical bearings: a and b on the input (pinion) and output (gear) shafts
-BEARINGS = ("pinion_a", "pinion_b", "gear_a", "gear_b")
-#: the localized defects, in the order of their kernel slots
-DEFECT_KINDS = ("outer_race", "inner_race", "rolling_element")
+#: the localized defects, in the order of their kernel slots (the catalogue's)
+DEFECT_KINDS = BEARING_FAULTS
 #: the centre of each shaft's load zone in its x-y plane [rad]: the mesh force pushes
 #: the pinion to -y and the gear to +y (kernel._eom)
 LOAD_DIRECTION = {"pinion": -math.pi / 2, "gear": math.pi / 2}
@@ -113,14 +113,20 @@ class BearingGeometry:
     @classmethod
     def from_section(cls, model: dict) -> BearingGeometry:
         """From a parameters file's ``model`` section (its ``bearing_*`` keys, in their
-        units; absent: the shipped 6205's)."""
+        units, converted as the file's reader does; absent: the shipped 6205's)."""
+        f = model_fields(model)
         d = cls()
-        return cls(int(model.get("bearing_elements", d.elements)),
-                   float(model.get("bearing_element_diameter_mm",
-                                   d.element_diameter * 1e3)) * 1e-3,
-                   float(model.get("bearing_pitch_diameter_mm", d.pitch_diameter * 1e3)) * 1e-3,
-                   math.radians(float(model.get("bearing_contact_angle_deg", 0.0))),
-                   float(model.get("bearing_bore_mm", d.bore * 1e3)) * 1e-3)
+        return cls(int(f.get("bearing_elements", d.elements)),
+                   f.get("bearing_element_diameter", d.element_diameter),
+                   f.get("bearing_pitch_diameter", d.pitch_diameter),
+                   f.get("bearing_contact_angle", d.contact_angle),
+                   f.get("bearing_bore", d.bore))
+
+    def order_tuple(self) -> tuple[float, float, float, float]:
+        """(FTF, BPFO, BPFI, BSF) per shaft revolution, without slip: the analysis's
+        ``GearSpec.bearing_orders``."""
+        o = self.orders()
+        return o["ftf"], o["bpfo"], o["bpfi"], o["bsf"]
 
     @property
     def gamma(self) -> float:
@@ -177,10 +183,18 @@ def load_share(bearing: str, a: float, b: float) -> float:
     return b / (a + b) if bearing.endswith("_a") else a / (a + b)
 
 
-#: each defect kind's prefix among the condition's fields, and its width parameter
+#: each defect kind's prefix among the condition's fields (its width is FAULTS[kind]),
+#: and its characteristic frequency among the bearing's orders
 FIELD_PREFIX = {"outer_race": "outer_race", "inner_race": "inner_race",
                 "rolling_element": "element_defect"}
-WIDTH_PARAMETER = {k: f"{v}_width_mm" for k, v in FIELD_PREFIX.items()}
+ORDER_OF = {"outer_race": "bpfo", "inner_race": "bpfi", "rolling_element": "bsf"}
+
+
+def check_defects(defects: list[BearingDefect], geom: BearingGeometry) -> None:
+    """ParameterError for a defect its bearing cannot take (:meth:`BearingDefect.check_for`):
+    the simulator's and a dataset spec's check."""
+    for d in defects:
+        d.check_for(geom)
 
 
 def condition_defects(cond: Any) -> list[BearingDefect]:
@@ -211,7 +225,7 @@ class BearingDefect:
 
     def check_for(self, geom: BearingGeometry) -> None:
         """Refuse a width beyond half the element pitch (one element at a time)."""
-        name = WIDTH_PARAMETER[self.kind]
+        name = FAULTS[self.kind]
         limit = 0.5 * geom.event_arc(self.kind) if self.kind != "rolling_element" else \
             0.5 * math.pi * geom.pitch_diameter / geom.elements
         if self.width > limit:
@@ -221,17 +235,12 @@ class BearingDefect:
 
     def events_per_turn(self, geom: BearingGeometry, slip: float) -> float:
         """Impacts per revolution of the bearing's shaft: BPFO, BPFI or 2 BSF per f_r."""
-        o = geom.orders(slip)
-        if self.kind == "outer_race":
-            return o["bpfo"]
-        if self.kind == "inner_race":
-            return o["bpfi"]
-        return 2.0 * o["bsf"]
+        f = geom.orders(slip)[ORDER_OF[self.kind]]
+        return 2.0 * f if self.kind == "rolling_element" else f
 
 
 #: the ground truth's column of each defect's frequency (:func:`defect_hz`)
-DEFECT_HZ_COLUMNS = {"outer_race": "outer_race_hz", "inner_race": "inner_race_hz",
-                     "rolling_element": "element_defect_hz"}
+DEFECT_HZ_COLUMNS = {k: f"{p}_hz" for k, p in FIELD_PREFIX.items()}
 
 
 def defect_hz(defects: list[BearingDefect], geom: BearingGeometry, pinion_hz: float,
@@ -242,8 +251,7 @@ def defect_hz(defects: list[BearingDefect], geom: BearingGeometry, pinion_hz: fl
     out = dict.fromkeys(DEFECT_HZ_COLUMNS.values(), math.nan)
     for d in defects:
         fr = pinion_hz * (ratio if shaft_of(d.bearing) == "gear" else 1.0)
-        key = {"outer_race": "bpfo", "inner_race": "bpfi", "rolling_element": "bsf"}[d.kind]
-        out[DEFECT_HZ_COLUMNS[d.kind]] = geom.frequencies(fr, slip)[key]
+        out[DEFECT_HZ_COLUMNS[d.kind]] = geom.frequencies(fr, slip)[ORDER_OF[d.kind]]
     return out
 
 

@@ -36,7 +36,7 @@ from ..parameters import (
     spec_by_field,
 )
 from . import kernel as K
-from .bearings import BearingDefect, BearingGeometry, condition_defects
+from .bearings import BearingDefect, BearingGeometry, check_defects, condition_defects
 from .crack import RootCrack
 from .deviations import GearErrors, ToothDeviations, draw
 from .flank import FlankDamage, Pitting, Spall, check_positions
@@ -114,11 +114,11 @@ class ModelParams:
     inertia_gear: float | None = None
     speed_control_bandwidth_hz: float = 2.0
     # the physical bearings (physics.bearings), their distances from the gear's plane [m]
-    bearing_elements: int = 9
-    bearing_element_diameter: float = 7.94e-3
-    bearing_pitch_diameter: float = 39.04e-3
-    bearing_contact_angle: float = 0.0
-    bearing_bore: float = 25e-3
+    bearing_elements: int = BearingGeometry.elements
+    bearing_element_diameter: float = BearingGeometry.element_diameter
+    bearing_pitch_diameter: float = BearingGeometry.pitch_diameter
+    bearing_contact_angle: float = BearingGeometry.contact_angle
+    bearing_bore: float = BearingGeometry.bore
     bearing_a: float = 0.05
     bearing_b: float = 0.05
     sample_rate: float = 51200.0           # Hz
@@ -462,8 +462,7 @@ def check_faults(params: ModelParams, cond: Condition) -> None:
     if cond.flank is not None:
         g = params.geometry
         cond.flank.check_for(g, static_deflection(g, params.k0, cond.load_torque))
-    for d in cond.bearing_defects:
-        d.check_for(params.bearing_geometry)
+    check_defects(cond.bearing_defects, params.bearing_geometry)
 
 
 def equivalent_mesh_mass(params: ModelParams) -> float:

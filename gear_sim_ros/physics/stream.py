@@ -174,12 +174,12 @@ def condition_columns(cond: Condition, sample_index: int, sample_rate: float,
         else:
             cols[spec.name] = f8(v)
     cols["fault_type"] = np.array([fault_code(d)], np.int32)
-    hz = defect_hz(cond.bearing_defects, bearing or BearingGeometry(),
-                   cond.speed / (2 * math.pi), teeth[0] / teeth[1], cond.bearing_slip)
+    geom = bearing or BearingGeometry()
+    hz = defect_hz(cond.bearing_defects, geom, cond.speed / (2 * math.pi), teeth[0] / teeth[1],
+                   cond.bearing_slip)
     cols.update({k: f8(v) for k, v in hz.items()})
-    orders = (bearing or BearingGeometry()).orders()
-    for k in ("ftf", "bpfo", "bpfi", "bsf"):
-        cols[f"bearing_{k}_order"] = f8(orders[k])
+    for k, v in geom.orders().items():
+        cols[f"bearing_{k}_order"] = f8(v)
     cols["teeth_pinion"] = np.array([teeth[0]], np.int32)
     cols["teeth_gear"] = np.array([teeth[1]], np.int32)
     cols["ratio"] = f8(teeth[0] / teeth[1])

@@ -19,6 +19,7 @@ import numpy as np
 from ...analysis.indicators import GearSpec
 from ...analysis.monitor import ACC_CHANNELS, WindowResult
 from ...errors import ParameterError
+from ...faults import BEARING_FAULTS, FAULTS
 from ...jsonfile import write_json
 from ...physics.friction import FRICTION_MODELS
 from ..analyze import (
@@ -246,8 +247,7 @@ def _shade(ax: Axes, conditions: Sequence[Mapping[str, float]], end: float) -> N
             ax.axvspan(starts[i], stop, fill=False, hatch="..", edgecolor="tab:green",
                        alpha=0.4, lw=0)
         # a bearing defect (format 11 on): cross-hatched; before 11 none
-        bearing = [(k, c.get(f"{k}_width_mm", 0.0)) for k in ("outer_race", "inner_race",
-                                                              "element_defect")]
+        bearing = [(k, c.get(FAULTS[k], 0.0)) for k in BEARING_FAULTS]
         bearing = [(k, w) for k, w in bearing if w > 0]
         if bearing:
             ax.axvspan(starts[i], stop, fill=False, hatch="xx", edgecolor="tab:purple",

@@ -118,8 +118,7 @@ def bearing_orders(model: dict) -> list[float]:
     """The bearings' FTF, BPFO, BPFI, BSF per shaft revolution from a parameters file's
     ``model`` section."""
     from ...physics.bearings import BearingGeometry
-    o = BearingGeometry.from_section(model).orders()
-    return [o["ftf"], o["bpfo"], o["bpfi"], o["bsf"]]
+    return list(BearingGeometry.from_section(model).order_tuple())
 
 
 
