@@ -121,27 +121,24 @@ def _score_parser(p: argparse.ArgumentParser) -> None:
                         "suite, without its healthy supplement)")
     p.add_argument("--out", default="score_out", metavar="DIR",
                    help="report folder (default: %(default)s)")
-    p.add_argument("--channel", default=d.channel, help="channel of the baselines: a "
-                   "body's, or a housing_* channel of the dataset's sensor chain (default: "
-                   "%(default)s)")
-    p.add_argument("--angle", default=d.angle, choices=ANGLE_SOURCES,
+    # the protocol's options default to None, so that --suite refuses any one given
+    p.add_argument("--channel", help="channel of the baselines: a body's, or a housing_* "
+                   f"channel of the dataset's sensor chain (default: {d.channel})")
+    p.add_argument("--angle", choices=ANGLE_SOURCES,
                    help="the baselines' shaft angle: exact (the model's) or tacho (estimated "
                         "from the tacho channel, as a test rig does; detectors then get no "
-                        "exact angle) (default: %(default)s)")
-    p.add_argument("--window-s", type=float, default=d.window_s, metavar="S",
-                   help="window given to offline detectors, s (default: %(default)s, the "
-                        "diagnostics node's)")
-    p.add_argument("--hop-s", type=float, default=d.hop_s, metavar="S",
-                   help="hop between windows, s (default: %(default)s)")
-    p.add_argument("--false-alarms-per-hour", type=float, default=d.false_alarms_per_hour,
-                   metavar="R", help="calibration target of the thresholds (default: "
-                   "%(default)s)")
-    p.add_argument("--calibration-fraction", type=float, default=d.calibration_fraction,
-                   metavar="F", help="share of the cases (with and without a fault alike; "
-                   "on a degradation history, of the units) held out for calibration "
-                   "(default: %(default)s)")
-    p.add_argument("--nab-window-s", type=float, default=d.nab_window_s, metavar="S",
-                   help="NAB window from each onset, s (default: %(default)s)")
+                        f"exact angle) (default: {d.angle})")
+    p.add_argument("--window-s", type=float, metavar="S", help="window given to offline "
+                   f"detectors, s (default: {d.window_s:g}, the diagnostics node's)")
+    p.add_argument("--hop-s", type=float, metavar="S",
+                   help=f"hop between windows, s (default: {d.hop_s:g})")
+    p.add_argument("--false-alarms-per-hour", type=float, metavar="R", help="calibration "
+                   f"target of the thresholds (default: {d.false_alarms_per_hour:g})")
+    p.add_argument("--calibration-fraction", type=float, metavar="F", help="share of the "
+                   "cases (with and without a fault alike; on a degradation history, of the "
+                   f"units) held out for calibration (default: {d.calibration_fraction:g})")
+    p.add_argument("--nab-window-s", type=float, metavar="S",
+                   help=f"NAB window from each onset, s (default: {d.nab_window_s:g})")
     p.add_argument("--workers", type=int, metavar="N",
                    help="local Dask workers (default: the core count; 0: in this process)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster")
@@ -318,17 +315,15 @@ def _run_score(args: argparse.Namespace) -> int:
     if args.live:
         args.rate = check_range("--rate", LIVE_RATE if args.rate is None else args.rate,
                                 0.0, 1000.0, low_open=True)
-    if args.live and args.angle != "exact":
+    if args.live and args.angle not in (None, "exact"):
         raise ParameterError("--angle", args.angle, "exact with --live (a live detector "
                              "node gets the stream as it is; the tacho is on it)")
     if args.live and (args.detector or args.workers is not None or args.scheduler):
         raise ParameterError("--live", args.live, "scored alone: without --detector, "
                              "--workers and --scheduler")
     _workers_or_scheduler(args)
-    proto = Protocol(window_s=args.window_s, hop_s=args.hop_s, channel=args.channel,
-                     false_alarms_per_hour=args.false_alarms_per_hour,
-                     calibration_fraction=args.calibration_fraction,
-                     nab_window_s=args.nab_window_s, angle=args.angle)
+    proto = Protocol(**{f: getattr(args, f) for f in PROTOCOL_OPTIONS
+                        if getattr(args, f) is not None})
     with _option_names(**PROTOCOL_OPTIONS):
         proto.check()
     say = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
@@ -347,7 +342,8 @@ def _run_score(args: argparse.Namespace) -> int:
     with _output_folder(args.out):
         if args.live:
             from .ros.score_live import run_live
-            report = run_live(args.dataset, args.live, args.out, proto, rate=args.rate, say=say)
+            report = run_live(args.dataset, args.live, args.out, proto, rate=args.rate, say=say,
+                              suite=suite)
         else:
             report = run_scoring(args.dataset, args.detector or None, args.out,
                                  proto, workers=args.workers, scheduler=args.scheduler, say=say,
@@ -369,11 +365,9 @@ def _build_suite(args: argparse.Namespace) -> tuple[dict, Protocol, list] | None
     suite's label, version and name as the report names them, its protocol, the spec
     rows of its healthy supplement), or None when cases failed (listed above, as
     ``gear-sim dataset`` lists them)."""
-    from .apps.score import Protocol
     from .apps.suites import load_suite, planned
     from .dataset import plan_dataset, run_plan
-    defaults = Protocol()
-    fixed = [f for f in PROTOCOL_OPTIONS if getattr(args, f) != getattr(defaults, f)]
+    fixed = [f for f in PROTOCOL_OPTIONS if getattr(args, f) is not None]
     if fixed:
         raise ParameterError(PROTOCOL_OPTIONS[fixed[0]], getattr(args, fixed[0]),
                              "a suite fixes its scoring protocol (suite.protocol in its file, "
@@ -385,6 +379,11 @@ def _build_suite(args: argparse.Namespace) -> tuple[dict, Protocol, list] | None
     print(size, file=sys.stderr, flush=True)
     with _output_folder(args.dataset):
         plan = plan_dataset(spec, args.dataset)
+    if plan.superseded:       # a dataset run would remove them: not for a named suite
+        raise ParameterError("dataset", args.dataset, f"holds {len(plan.superseded)} case "
+                             f"file(s) that are not suite {suite.label}'s (another suite's "
+                             "or version's): give its own folder or a new one; nothing "
+                             "was removed")
     print(plan.describe(), file=sys.stderr, flush=True)
     s = run_plan(plan, workers=args.workers, scheduler=args.scheduler, progress=True)
     print(f"suite {suite.label}: " + s.line(args.dataset), file=sys.stderr,

@@ -41,7 +41,9 @@ def test_the_live_detector_sees_every_window_and_matches_offline(tmp_path):
                 for a in w["start_sample"]]
         assert np.allclose(w["scores"], want, rtol=1e-9)
         assert w["alarms"] == [s >= 1.0 for s in want]
-    assert (tmp_path / "live" / "summary.md").is_file()
+    # the report names the data it scored, as an offline report does
+    assert r["dataset"]["hash"] == data.hash and r["dataset"]["complete"] == len(data)
+    assert f"hash {data.hash[:16]}" in (tmp_path / "live" / "summary.md").read_text()
 
 
 def test_a_detector_that_dies_is_reported_per_case(tmp_path):

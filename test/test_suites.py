@@ -83,6 +83,13 @@ def test_a_suites_smoke_subset_builds_scores_and_is_reused(name, tmp_path):
                       "0", cwd=tmp_path)
     assert again.returncode == 0, again.stderr[-3000:]
     assert " 0 written, " in again.stderr and f"hash {digest[:16]}" in again.stderr
+    # another suite named on this one's folder is refused before anything is removed
+    other = next(n for n in SHIPPED if n != name)
+    before = sorted((p.name, p.stat().st_size) for p in data.iterdir())
+    wrong = _gear_sim("score", "--suite", other, "--smoke", str(data), "--out", "report4",
+                      cwd=tmp_path)
+    assert wrong.returncode == 2 and f"not suite {other}-v" in wrong.stderr, wrong.stderr
+    assert sorted((p.name, p.stat().st_size) for p in data.iterdir()) == before
     if suite.healthy:
         # the healthy supplement: simulated again, the same samples (its hash), its
         # windows in every detector's false-alarm exposure; skipped on request
@@ -111,6 +118,11 @@ def test_a_suites_smoke_subset_builds_scores_and_is_reused(name, tmp_path):
 def test_a_suite_refuses_a_protocol_option_and_an_unknown_name(tmp_path):
     r = _gear_sim("score", "--suite", "paper", "--channel", "gear_y", cwd=tmp_path)
     assert r.returncode == 2 and "--channel" in r.stderr and "fixes its scoring" in r.stderr
+    # an option given with the protocol's default value is refused too: bearing scores
+    # housing_input_y on the tacho's angle, and this user would think it scored pinion_y
+    for opt, value in (("--channel", "pinion_y"), ("--angle", "exact"), ("--hop-s", "0.5")):
+        r = _gear_sim("score", "--suite", "bearing", opt, value, cwd=tmp_path)
+        assert r.returncode == 2 and opt in r.stderr and "fixes its scoring" in r.stderr
     r = _gear_sim("score", "--suite", "nope", cwd=tmp_path)
     assert r.returncode == 2 and "no such suite" in r.stderr and "realistic" in r.stderr
     r = _gear_sim("score", "--smoke", cwd=tmp_path)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from ...analysis.scoring import window_labels
+from ...dataset.reader import Dataset
 from ...dataset.rows import row_hash
 from ...jsonfile import write_json
 from ..prognose import (
@@ -75,11 +76,8 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str] | None,
                          f"a degradation history only, and {dataset_dir} is not one")
     if healthy and history:
         raise ScoreError("a healthy supplement is for a detection dataset, not a history")
-    bad = [] if verified else ds.verify()
-    if bad:
-        raise ScoreError(f"{dataset_dir}: {len(bad)} case(s) whose files do not match the "
-                         f"manifest's sha256 (case {bad[0]}, {ds.row(bad[0])['file']}): run "
-                         "gear-sim dataset on its spec again to rebuild them")
+    if not verified:
+        check_files(ds, dataset_dir)
     if detectors is None:
         detectors = list(BASELINES)
         prognosers = list(PROGNOSER_BASELINES) if history else []
@@ -231,6 +229,15 @@ def history_protocol(proto: Protocol) -> list[str]:
     """The protocol's lines for a degradation history: the windows and the channel, then
     the prognostics' (no thresholds for false alarms, no delay, no NAB)."""
     return proto.lines(detection=False) + protocol_lines(proto.calibration_fraction)
+
+
+def check_files(ds: Dataset, dataset_dir: str | os.PathLike) -> None:
+    """ScoreError unless every case's files match the manifest's sha256."""
+    bad = ds.verify()
+    if bad:
+        raise ScoreError(f"{dataset_dir}: {len(bad)} case(s) whose files do not match the "
+                         f"manifest's sha256 (case {bad[0]}, {ds.row(bad[0])['file']}): run "
+                         "gear-sim dataset on its spec again to rebuild them")
 
 
 def data_lines(data: dict) -> list[str]:
