@@ -4,7 +4,7 @@ Run from the project root: ``python docs/leaderboard.py [--smoke] [--keep DIR] [
 NAME ...]``. For
 each suite it runs ``gear-sim score --suite NAME`` (the built-in baselines, the suite's
 protocol) in DIR (default ``leaderboard_runs``: the suites' data under DIR/suites,
-about 7 GB a suite; a second run reuses and verifies them), and writes the tables between
+6.6 to 12 GB a suite; a second run reuses and verifies them), and writes the tables between
 the markers of docs/guide/suites.md, with each suite's size, hash and command, and the
 wall time it took on this machine. ``--smoke`` scores the small subsets instead and
 prints the tables without writing them (a check of this script). ``--only`` builds and

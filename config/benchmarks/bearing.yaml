@@ -5,13 +5,19 @@
 # teeth, each drawn on its own (so some cases have several), on bearings drawn at random,
 # all appearing at a random time. Scored on housing_input_y (the input shaft's bearing
 # housing) with the angle from the tacho. 150 cases of 20 s.
+# A healthy supplement of 640 cases of 20 s drawn the same way without the faults,
+# scored as they are simulated and never stored, for the false alarms (with the stored
+# evaluation split, 3.7 healthy h: no false alarm seen then
+# bounds the rate below 1 per hour, the calibration's target).
+# Version 4 adds it (the stored cases are version 3's).
 #   gear-sim score --suite bearing
 suite:
   name: bearing
-  version: 3
+  version: 4
   description: "grade 6 gears, housing accelerometers and tacho, EHL friction, random load; outer- and inner-race defects of 0.1 to 0.5 mm, rolling-element defects and broken teeth drawn each on its own, on random bearings"
   protocol: {channel: housing_input_y, angle: tacho}
   smoke: {duration_s: 6.0, random: {cases: 8}, scenario: {onset_s: [2, 4]}}
+  healthy: {seed: 1264, cases: 640, smoke_cases: 2}
 seed: 264
 duration_s: 20.0
 settle_s: 0.5

@@ -2,8 +2,9 @@
 # in every case, a slow speed fluctuation and a random load, EHL friction, white noise;
 # a broken tooth of graded severity appearing at a random time. 150 cases of 20 s.
 # A healthy supplement of 640 cases of 20 s drawn the same way without the faults,
-# scored as they are simulated and never stored, for the false alarms (3.7 healthy h:
-# no false alarm seen then bounds the rate below 1 per hour, the calibration's target).
+# scored as they are simulated and never stored, for the false alarms (with the stored
+# evaluation split, 3.7 healthy h: no false alarm seen then
+# bounds the rate below 1 per hour, the calibration's target).
 # Version 4 adds it (the stored cases are version 3's).
 #   gear-sim score --suite nonstationary
 suite:

@@ -2,14 +2,15 @@
 # three friction models, a broken tooth of graded severity that appears at a random time,
 # white sensor noise drawn per case. 150 cases of 20 s: 30 healthy, 120 faulty; and a
 # healthy supplement of 642 cases of 20 s drawn the same way without the fault, scored as
-# they are simulated and never stored, for the false alarms (3.7 healthy h: no false
-# alarm seen then bounds the rate below 1 per hour, the calibration's target).
+# they are simulated and never stored, for the false alarms (with the stored evaluation
+# split, 3.7 healthy h: no false alarm seen then bounds the rate below 1 per hour, the
+# calibration's target).
 # Version 4 adds the supplement (the stored cases are version 3's).
 #   gear-sim score --suite paper
 suite:
   name: paper
   version: 4
-  description: "ideal gears at the paper's operating point, friction none/coulomb/ehl, a broken tooth (entering) of 10 to 100 %, white noise 0 to 1 m/s^2"
+  description: "ideal gears at the paper's operating point, friction none/coulomb/ehl, a broken tooth (entering) of 10 to 50 %, white noise 0 to 1 m/s^2"
   protocol: {channel: pinion_y, angle: exact}
   smoke: {duration_s: 6.0, random: {cases: 1}, scenario: {onset_s: [2, 4]}}
   healthy: {seed: 1261, cases: 642, smoke_cases: 3}

@@ -9,8 +9,9 @@
 # spall or pits on the broken or cracked tooth are refused: their losses would overlap).
 # Version 5 draws the crack (the load-sharing mesh takes it on real gears).
 # A healthy supplement of 640 cases of 20 s drawn the same way without the faults,
-# scored as they are simulated and never stored, for the false alarms (3.7 healthy h:
-# no false alarm seen then bounds the rate below 1 per hour, the calibration's target).
+# scored as they are simulated and never stored, for the false alarms (with the stored
+# evaluation split, 3.7 healthy h: no false alarm seen then
+# bounds the rate below 1 per hour, the calibration's target).
 # Version 6 adds it (the stored cases are version 5's).
 #   gear-sim score --suite realistic
 suite:
