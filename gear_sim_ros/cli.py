@@ -343,7 +343,7 @@ def _run_score(args: argparse.Namespace) -> int:
         if args.live:
             from .ros.score_live import run_live
             report = run_live(args.dataset, args.live, args.out, proto, rate=args.rate, say=say,
-                              suite=suite)
+                              suite=suite, verified=suite is not None)
         else:
             report = run_scoring(args.dataset, args.detector or None, args.out,
                                  proto, workers=args.workers, scheduler=args.scheduler, say=say,

@@ -28,7 +28,7 @@ from sensor_msgs.msg import PointCloud2
 
 from .. import topics as T
 from ..analysis.scoring import window_labels
-from ..apps.reports.score import check_files, write_report
+from ..apps.reports.score import check_files, complete_rows, dataset_record, write_report
 from ..apps.score import CaseScore, Protocol, ScoreError, case_onset, splits
 from ..apps.score_report import build_report
 from ..table import read_columns
@@ -120,24 +120,19 @@ def score_case_live(executor: Any, command: list[str], path: str, name: str,
 
 def run_live(dataset_dir: str | os.PathLike, command: str, out_dir: str,
              proto: Protocol | None = None, *, rate: float = 50.0,
-             say: Callable[[str], object] = lambda m: None, suite: dict | None = None) -> dict:
+             say: Callable[[str], object] = lambda m: None, suite: dict | None = None,
+             verified: bool = False) -> dict:
     """Score a live detector command over a dataset; the report goes to ``out_dir``.
-    ``suite``: the benchmark suite the dataset is (as run_scoring takes it), for the
-    report's header beside the dataset's hash."""
+    ``suite`` and ``verified`` as ``apps.reports.score.run_scoring`` takes them."""
     proto = proto or Protocol()
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-
-    from ..dataset import load
     proto.check()
     argv = shlex.split(command)
     if not argv:
         raise ScoreError("--live: an empty command")
-    ds = load(dataset_dir)
-    rows = [r for r in ds.rows() if r["status"] == "ok"]
-    if not rows:
-        raise ScoreError(f"{dataset_dir}: no complete case to score")
-    if suite is None:           # a suite's build has just verified every file
+    ds, rows = complete_rows(dataset_dir)
+    if not verified:
         check_files(ds, dataset_dir)
     split = splits(rows, proto.calibration_fraction)
     for line in proto.lines():
@@ -177,8 +172,7 @@ def run_live(dataset_dir: str | os.PathLike, command: str, out_dir: str,
         if own_context:
             rclpy.try_shutdown()
     report = build_report(cases, [command], proto)
-    report["dataset"] = {"path": str(dataset_dir), "cases": len(ds), "complete": len(rows),
-                         "hash": ds.hash, "suite": suite}
+    report["dataset"] = dataset_record(ds, dataset_dir, rows, suite)
     report["live"] = {"command": command, "rate": rate, "windows": {
         c.row["case_id"]: {"start_sample": c.starts.tolist(), "end_sample": c.ends.tolist(),
                            **{k: c.result[command][k] for k in ("scores", "alarms")

@@ -56,7 +56,6 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str] | None,
     ``healthy``: the spec rows of a suite's healthy supplement (apps.suites), simulated
     and scored on the engine as they run, for the false alarms."""
     proto = proto or Protocol()
-    from ...dataset import load
     from ..engine import Engine
     proto.check()
     if detectors is not None and not detectors:
@@ -66,10 +65,7 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str] | None,
     prognosers = list(dict.fromkeys(d for d in detectors or () if is_prognoser(d)))
     # absolute: a worker of an existing cluster runs in another folder
     dataset_dir = Path(dataset_dir).absolute()
-    ds = load(dataset_dir)
-    rows = [r for r in ds.rows() if r["status"] == "ok"]
-    if not rows:
-        raise ScoreError(f"{dataset_dir}: no complete case to score")
+    ds, rows = complete_rows(dataset_dir)
     history = is_history(rows)
     if prognosers and not history:
         raise ScoreError(f"{prognosers[0]}: a unit prognoser (snapshot(operating_h)) scores "
@@ -83,8 +79,7 @@ def run_scoring(dataset_dir: str | os.PathLike, detectors: Sequence[str] | None,
         prognosers = list(PROGNOSER_BASELINES) if history else []
     # a name given twice is scored once
     detectors = list(dict.fromkeys(d for d in detectors if d not in prognosers))
-    data = {"path": str(dataset_dir), "cases": len(ds), "complete": len(rows),
-            "hash": ds.hash, "suite": suite}
+    data = dataset_record(ds, dataset_dir, rows, suite)
     first = ds.spec_row(int(rows[0]["case"]))["parameters"]     # one read of its MCAP
     teeth = _teeth(first)
     _check_channels(first, proto, teeth)
@@ -229,6 +224,23 @@ def history_protocol(proto: Protocol) -> list[str]:
     """The protocol's lines for a degradation history: the windows and the channel, then
     the prognostics' (no thresholds for false alarms, no delay, no NAB)."""
     return proto.lines(detection=False) + protocol_lines(proto.calibration_fraction)
+
+
+def complete_rows(dataset_dir: str | os.PathLike) -> tuple[Dataset, list[dict]]:
+    """A dataset folder and its complete cases' rows (ScoreError if it has none)."""
+    from ...dataset import load
+    ds = load(dataset_dir)
+    rows = [r for r in ds.rows() if r["status"] == "ok"]
+    if not rows:
+        raise ScoreError(f"{dataset_dir}: no complete case to score")
+    return ds, rows
+
+
+def dataset_record(ds: Dataset, dataset_dir: str | os.PathLike, rows: list[dict],
+                   suite: dict | None) -> dict:
+    """The report's ``dataset``: its path, cases, complete ones, hash and suite."""
+    return {"path": str(dataset_dir), "cases": len(ds), "complete": len(rows),
+            "hash": ds.hash, "suite": suite}
 
 
 def check_files(ds: Dataset, dataset_dir: str | os.PathLike) -> None:
